@@ -1,0 +1,2 @@
+//! Criterion benches of the symbolic core.
+fn main() {}

@@ -1,0 +1,21 @@
+//! kinsym: symbolic derivation of extended-Jacobian inverse-kinematics solvers for
+//! kinematically redundant robot arms (Baillieul, 1985).
+//!
+//! The crate is layered; each module uses only those listed before it:
+//! [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`diff`]
+//! (derivatives), [`eval`] (the floating-point interpreter), [`parse`] (text to expressions),
+//! [`simplify`] (the canonical trigonometric normal form and the display form) and [`print`]
+//! (Unicode, ASCII, LaTeX and snapshot printers).
+#![deny(missing_docs)]
+
+pub mod diff;
+pub mod eval;
+pub mod expr;
+pub mod number;
+pub mod parse;
+pub mod print;
+pub mod simplify;
+
+pub use diff::diff;
+pub use expr::{cos, sin, Context, Ex, ExprError, ExprId, Func, Graph, Node, SymbolId};
+pub use number::Rational;

@@ -1,0 +1,1 @@
+//! Canonical normal form (being written).

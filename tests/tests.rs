@@ -1,0 +1,1 @@
+//! Integration tests of the kinsym workspace, one binary whose modules mirror the library.
