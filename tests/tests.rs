@@ -1,1 +1,4 @@
-//! Integration tests of the kinsym workspace, one binary whose modules mirror the library.
+//! Integration tests of the kinsym workspace: one binary whose modules mirror the library, so
+//! that linking stays cheap.
+
+mod symbolic;

@@ -13,6 +13,7 @@ pub mod eval;
 pub mod expr;
 pub mod number;
 pub mod parse;
+pub mod poly;
 pub mod print;
 pub mod simplify;
 

@@ -1,1 +1,975 @@
-//! Text to expressions (being written).
+//! Text to expressions: the syntax of objectives and of every expression a user types.
+//!
+//! This module owns the surface syntax (`2*sin(θ2)^2 − q3/4`) and its error messages. It is a
+//! recursive-descent parser over a one-token-lookahead tokenizer that builds straight into a
+//! [`Graph`] through its smart constructors, so a parsed expression is already canonical and
+//! equal text gives equal ids. Numbers are exact decimals ([`Rational::parse_decimal`]), joint
+//! angles `θN` and `thetaN` are normalised to the symbol `qN`, and every identifier other than
+//! `pi` goes through a caller's resolver, which is how named built-in objectives and joint-range
+//! checks plug in without this module knowing about robots. The parser is total: any input,
+//! however malformed or deeply nested, gives an expression or a [`ParseError`] whose byte span
+//! points at the offending text, never a panic.
+
+use std::borrow::Cow;
+use std::fmt;
+use std::ops::Range;
+
+use crate::expr::{ExprError, ExprId, Func, Graph, Node};
+use crate::number::Rational;
+
+/// The deepest nesting of parentheses, calls and exponents accepted, which bounds the recursion
+/// (and so the stack) of the parser: a level takes at most about 5 KB in a debug build and 1 KB
+/// in a release build, so the limit fits a test thread's 2 MB stack.
+const MAX_DEPTH: usize = 256;
+
+/// The largest constant, in bits, that a power may fold to; `10^999999999` would otherwise
+/// exhaust memory while the graph computes it exactly.
+const MAX_CONSTANT_BITS: u64 = 1 << 20;
+
+/// What an identifier stands for, as decided by the resolver of [`parse_with`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Resolution {
+    /// An ordinary symbol of that name (the default).
+    Symbol,
+    /// The identifier stands for this expression of the same graph, e.g. a named built-in
+    /// objective such as `manipulability`.
+    Expr(ExprId),
+    /// The identifier is not allowed; the message is reported at the identifier, e.g.
+    /// `joint q9 does not exist; the robot has 3 joints`.
+    Reject(String),
+}
+
+/// Why a text could not be parsed, and where.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+#[error("{kind} at column {column}")]
+pub struct ParseError {
+    /// What went wrong.
+    pub kind: ParseErrorKind,
+    /// The offending text, as byte offsets into the input (empty at the end of the input).
+    pub span: Range<usize>,
+    /// The 1-based column of `span.start` in characters, kept for `Display`.
+    column: usize,
+}
+
+/// The kinds of [`ParseError`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ParseErrorKind {
+    /// The input is empty or only whitespace.
+    Empty,
+    /// A character that no token starts with.
+    UnexpectedChar(char),
+    /// A token (its text; empty at the end of the input) where something else was expected.
+    UnexpectedToken {
+        /// The text of the token found, empty for the end of the input.
+        found: String,
+        /// What the parser expected instead.
+        expected: &'static str,
+    },
+    /// An unclosed `(` (the span is the opening parenthesis) or a stray `)`.
+    UnbalancedParen,
+    /// A complete expression followed by more text (the span covers the rest).
+    TrailingInput,
+    /// A call of a function that does not exist.
+    UnknownFunction(String),
+    /// A malformed number literal, or one whose decimal exponent is out of range.
+    BadNumber(String),
+    /// An exponent that is not an integer or half-integer constant.
+    BadExponent,
+    /// An exponent, or a constant power, too large to represent.
+    ExponentOverflow,
+    /// A division by, or a negative power of, an exact zero (the span is the divisor).
+    DivisionByZero,
+    /// The resolver rejected an identifier, with this message.
+    Rejected(String),
+    /// A function called with the wrong number of arguments.
+    WrongArity {
+        /// The function's name.
+        function: String,
+        /// The number of arguments it takes.
+        expected: usize,
+        /// The number it was given.
+        found: usize,
+    },
+    /// Nesting deeper than the parser's limit.
+    TooDeep,
+}
+
+impl fmt::Display for ParseErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParseErrorKind::Empty => write!(f, "empty expression"),
+            ParseErrorKind::UnexpectedChar(c) => write!(f, "unexpected character '{c}'"),
+            ParseErrorKind::UnexpectedToken { found, expected } if found.is_empty() => {
+                write!(f, "expected {expected}, found end of input")
+            }
+            ParseErrorKind::UnexpectedToken { found, expected } => {
+                write!(f, "expected {expected}, found '{found}'")
+            }
+            ParseErrorKind::UnbalancedParen => write!(f, "unbalanced parenthesis"),
+            ParseErrorKind::TrailingInput => write!(f, "unexpected text after the expression"),
+            ParseErrorKind::UnknownFunction(name) => write!(f, "unknown function '{name}'"),
+            ParseErrorKind::BadNumber(text) => write!(f, "invalid number '{text}'"),
+            ParseErrorKind::BadExponent => {
+                write!(f, "exponent must be an integer or half-integer constant")
+            }
+            ParseErrorKind::ExponentOverflow => write!(f, "exponent out of range"),
+            ParseErrorKind::DivisionByZero => write!(f, "division by zero"),
+            ParseErrorKind::Rejected(message) => write!(f, "{message}"),
+            ParseErrorKind::WrongArity { function, expected, found } => {
+                let s = if *expected == 1 { "" } else { "s" };
+                write!(f, "function '{function}' takes {expected} argument{s}, found {found}")
+            }
+            ParseErrorKind::TooDeep => {
+                write!(f, "expression nested more than {MAX_DEPTH} levels deep")
+            }
+        }
+    }
+}
+
+impl ParseError {
+    /// Boxed, so that the parser's results and stack frames stay small.
+    #[cold]
+    fn new(kind: ParseErrorKind, span: Range<usize>, text: &str) -> Box<ParseError> {
+        let column = column_of(text, span.start);
+        Box::new(ParseError { kind, span, column })
+    }
+
+    /// The 1-based column, in characters, where the error starts in `text` (the parsed input),
+    /// counted from the start of its line.
+    pub fn column(&self, text: &str) -> usize {
+        column_of(text, self.span.start)
+    }
+
+    /// The message, the input line and a caret line under the offending characters:
+    ///
+    /// ```text
+    /// error: unknown function 'sinh' at column 5
+    ///   2 * sinh(q1)
+    ///       ^^^^
+    /// ```
+    pub fn render(&self, text: &str) -> String {
+        let start = floor_char_boundary(text, self.span.start);
+        let (line_start, line_end) = line_bounds(text, start);
+        let end = floor_char_boundary(text, self.span.end).clamp(start, line_end);
+        let line: String = text
+            .get(line_start..line_end)
+            .unwrap_or("")
+            .chars()
+            .map(|c| if c.is_control() { ' ' } else { c })
+            .collect();
+        let pad = text.get(line_start..start).map_or(0, |s| s.chars().count());
+        let width = text.get(start..end).map_or(0, |s| s.chars().count()).max(1);
+        format!("error: {self}\n  {line}\n  {}{}", " ".repeat(pad), "^".repeat(width))
+    }
+}
+
+/// The largest char boundary of `text` at or before `at`.
+fn floor_char_boundary(text: &str, at: usize) -> usize {
+    let mut at = at.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
+/// The byte range of the line of `text` that contains the char boundary `at`.
+fn line_bounds(text: &str, at: usize) -> (usize, usize) {
+    let start = text.get(..at).and_then(|s| s.rfind('\n')).map_or(0, |i| i + 1);
+    let end = text.get(at..).and_then(|s| s.find('\n')).map_or(text.len(), |i| at + i);
+    (start, end)
+}
+
+fn column_of(text: &str, at: usize) -> usize {
+    let at = floor_char_boundary(text, at);
+    let (line_start, _) = line_bounds(text, at);
+    text.get(line_start..at).map_or(0, |s| s.chars().count()) + 1
+}
+
+/// Parses `text` into `graph`, interning every identifier as a symbol.
+///
+/// On an error the graph may hold nodes of the partial parse; they are unreachable from any
+/// result and harmless.
+///
+/// # Example
+/// ```
+/// use kinsym::{parse::parse, Graph};
+/// let mut g = Graph::new();
+/// let a = parse(&mut g, "sin(θ2)^2 + 0.8*q3").unwrap();
+/// let b = parse(&mut g, "4/5*q3 + sin(q2)**2").unwrap();
+/// assert_eq!(a, b);
+/// let err = parse(&mut g, "2 * sinh(q1)").unwrap_err();
+/// assert_eq!(err.to_string(), "unknown function 'sinh' at column 5");
+/// ```
+pub fn parse(graph: &mut Graph, text: &str) -> Result<ExprId, ParseError> {
+    parse_with(graph, text, &mut |_, _| Resolution::Symbol)
+}
+
+/// Parses `text` into `graph`, asking `resolve` what each identifier stands for.
+///
+/// The resolver sees identifiers after normalisation (`θ3` and `theta3` arrive as `q3`), but
+/// never `pi`, `π` or function names.
+pub fn parse_with(
+    graph: &mut Graph,
+    text: &str,
+    resolve: &mut dyn FnMut(&mut Graph, &str) -> Resolution,
+) -> Result<ExprId, ParseError> {
+    if text.trim().is_empty() {
+        return Err(*ParseError::new(ParseErrorKind::Empty, 0..text.len(), text));
+    }
+    let mut parser = Parser {
+        graph,
+        resolve,
+        lexer: Lexer { text, pos: 0 },
+        peeked: None,
+        depth: 0,
+        open_parens: 0,
+    };
+    parser.top().map_err(|e| *e)
+}
+
+/// A token kind. A number's value is read again from its text when it is used, which keeps
+/// tokens `Copy` and the parser's frames small.
+#[derive(Clone, Copy, Debug)]
+enum Tok<'t> {
+    Num,
+    Ident(&'t str),
+    Plus,
+    Minus,
+    Star,
+    Slash,
+    Caret,
+    LParen,
+    RParen,
+    Comma,
+    End,
+}
+
+#[derive(Clone, Debug)]
+struct Token<'t> {
+    tok: Tok<'t>,
+    span: Range<usize>,
+}
+
+struct Lexer<'t> {
+    text: &'t str,
+    pos: usize,
+}
+
+fn is_ident_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_' || c == 'θ'
+}
+
+/// The byte length of the longest prefix of `s` whose characters satisfy `f`.
+fn take_while(s: &str, f: impl Fn(char) -> bool) -> usize {
+    s.find(|c: char| !f(c)).unwrap_or(s.len())
+}
+
+impl<'t> Lexer<'t> {
+    fn next(&mut self) -> Fallible<Token<'t>> {
+        let text = self.text;
+        let rest = text.get(self.pos..).unwrap_or("").trim_start();
+        let start = text.len() - rest.len();
+        let Some(c) = rest.chars().next() else {
+            let end = text.trim_end().len();
+            self.pos = text.len();
+            return Ok(Token { tok: Tok::End, span: end..end });
+        };
+        let (tok, len) = match c {
+            '0'..='9' | '.' => return self.number(start, rest),
+            'π' => (Tok::Ident("π"), c.len_utf8()),
+            c if c.is_ascii_alphabetic() || c == '_' || c == 'θ' => {
+                let len = take_while(rest, is_ident_char);
+                (Tok::Ident(rest.get(..len).unwrap_or("")), len)
+            }
+            '+' => (Tok::Plus, 1),
+            '-' | '−' => (Tok::Minus, c.len_utf8()),
+            '*' if rest.starts_with("**") => (Tok::Caret, 2),
+            '*' | '·' | '×' | '⋅' => (Tok::Star, c.len_utf8()),
+            '/' => (Tok::Slash, 1),
+            '^' => (Tok::Caret, 1),
+            '(' => (Tok::LParen, 1),
+            ')' => (Tok::RParen, 1),
+            ',' => (Tok::Comma, 1),
+            _ => {
+                let span = start..start + c.len_utf8();
+                return Err(ParseError::new(ParseErrorKind::UnexpectedChar(c), span, text));
+            }
+        };
+        self.pos = start + len;
+        Ok(Token { tok, span: start..start + len })
+    }
+
+    /// A number literal `digits[.digits][e[+-]digits]`. Letters, digits and dots glued to it
+    /// (`2e`, `1.2.3`, `3q1`) belong to the literal, so that the error quotes all of them.
+    fn number(&mut self, start: usize, rest: &'t str) -> Fallible<Token<'t>> {
+        let mut len = take_while(rest, |c| c.is_ascii_digit() || c == '.');
+        let after = rest.get(len..).unwrap_or("");
+        if let Some(exp) = after.strip_prefix(['e', 'E']) {
+            let digits = exp.strip_prefix(['+', '-']).unwrap_or(exp);
+            if digits.starts_with(|c: char| c.is_ascii_digit()) {
+                len = rest.len() - digits.len() + take_while(digits, |c| c.is_ascii_digit());
+            }
+        }
+        let glued = rest.get(len..).unwrap_or("");
+        len += take_while(glued, |c| c.is_alphanumeric() || c == '_' || c == '.');
+        let literal = rest.get(..len).unwrap_or("");
+        let span = start..start + len;
+        self.pos = span.end;
+        match Rational::parse_decimal(literal) {
+            Ok(_) => Ok(Token { tok: Tok::Num, span }),
+            Err(_) => {
+                Err(ParseError::new(ParseErrorKind::BadNumber(literal.to_owned()), span, self.text))
+            }
+        }
+    }
+}
+
+/// Functions callable by name: the graph's own, plus ones written in terms of `sin` and `cos`.
+#[derive(Clone, Copy)]
+enum Function {
+    Plain(Func),
+    Tan,
+    Sec,
+    Csc,
+    Cot,
+}
+
+fn function(name: &str) -> Option<Function> {
+    match name {
+        "log" => Some(Function::Plain(Func::Ln)),
+        "tan" => Some(Function::Tan),
+        "sec" => Some(Function::Sec),
+        "csc" => Some(Function::Csc),
+        "cot" => Some(Function::Cot),
+        _ => Func::ALL.into_iter().find(|f| f.name() == name).map(Function::Plain),
+    }
+}
+
+/// `θN` and `thetaN` are the joint angle `qN`.
+fn normalise(name: &str) -> Cow<'_, str> {
+    for prefix in ["θ", "theta"] {
+        if let Some(digits) = name.strip_prefix(prefix) {
+            if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) {
+                return Cow::Owned(format!("q{digits}"));
+            }
+        }
+    }
+    Cow::Borrowed(name)
+}
+
+/// An expression and the bytes of the input it came from.
+type Parsed = Fallible<(ExprId, Range<usize>)>;
+
+type Fallible<T> = Result<T, Box<ParseError>>;
+
+struct Parser<'g, 't, 'r> {
+    graph: &'g mut Graph,
+    resolve: &'r mut dyn FnMut(&mut Graph, &str) -> Resolution,
+    lexer: Lexer<'t>,
+    peeked: Option<Token<'t>>,
+    depth: usize,
+    /// Parentheses (of groups and calls) opened and not yet closed.
+    open_parens: usize,
+}
+
+impl<'t> Parser<'_, 't, '_> {
+    fn error(&self, kind: ParseErrorKind, span: Range<usize>) -> Box<ParseError> {
+        ParseError::new(kind, span, self.lexer.text)
+    }
+
+    #[cold]
+    fn unexpected(&self, token: &Token<'_>, expected: &'static str) -> Box<ParseError> {
+        let found = self.lexer.text.get(token.span.clone()).unwrap_or("").to_owned();
+        self.error(ParseErrorKind::UnexpectedToken { found, expected }, token.span.clone())
+    }
+
+    #[cold]
+    fn graph_error(&self, err: ExprError, span: Range<usize>) -> Box<ParseError> {
+        let kind = match err {
+            ExprError::DivisionByZero => ParseErrorKind::DivisionByZero,
+            ExprError::ExponentOverflow => ParseErrorKind::ExponentOverflow,
+        };
+        self.error(kind, span)
+    }
+
+    fn peek(&mut self) -> Fallible<&Token<'t>> {
+        let token = match self.peeked.take() {
+            Some(token) => token,
+            None => self.lexer.next()?,
+        };
+        Ok(self.peeked.insert(token))
+    }
+
+    fn bump(&mut self) -> Fallible<Token<'t>> {
+        match self.peeked.take() {
+            Some(token) => Ok(token),
+            None => self.lexer.next(),
+        }
+    }
+
+    /// `top := expr end`
+    fn top(&mut self) -> Fallible<ExprId> {
+        let (id, _) = self.expr()?;
+        let next = self.bump()?;
+        match next.tok {
+            Tok::End => Ok(id),
+            Tok::RParen => Err(self.error(ParseErrorKind::UnbalancedParen, next.span)),
+            _ => {
+                let end = self.lexer.text.trim_end().len().max(next.span.end);
+                Err(self.error(ParseErrorKind::TrailingInput, next.span.start..end))
+            }
+        }
+    }
+
+    /// `expr := term (('+' | '-') term)*`
+    fn expr(&mut self) -> Parsed {
+        let (first, mut span) = self.term()?;
+        let mut terms = vec![first];
+        loop {
+            let negate = match self.peek()?.tok {
+                Tok::Plus => false,
+                Tok::Minus => true,
+                _ => break,
+            };
+            self.bump()?;
+            let (term, term_span) = self.term()?;
+            terms.push(if negate { self.graph.neg(term) } else { term });
+            span.end = term_span.end;
+        }
+        let sum = if let [only] = terms[..] { only } else { self.graph.add(&terms) };
+        Ok((sum, span))
+    }
+
+    /// `term := unary (('*' | '/') unary)*`
+    fn term(&mut self) -> Parsed {
+        let (first, mut span) = self.unary()?;
+        let mut factors = vec![first];
+        loop {
+            let divide = match self.peek()?.tok {
+                Tok::Star => false,
+                Tok::Slash => true,
+                _ => break,
+            };
+            self.bump()?;
+            let (factor, factor_span) = self.unary()?;
+            let factor = if divide {
+                self.graph.pow(factor, -1).map_err(|e| self.graph_error(e, factor_span.clone()))?
+            } else {
+                factor
+            };
+            factors.push(factor);
+            span.end = factor_span.end;
+        }
+        let product = if let [only] = factors[..] { only } else { self.graph.mul(&factors) };
+        Ok((product, span))
+    }
+
+    /// `unary := ('-' | '+')* power`. Every recursion of the grammar passes through here, so
+    /// this is where the depth is limited.
+    fn unary(&mut self) -> Parsed {
+        if self.depth >= MAX_DEPTH {
+            let span = self.peek()?.span.clone();
+            return Err(self.error(ParseErrorKind::TooDeep, span));
+        }
+        self.depth += 1;
+        let result = self.signed();
+        self.depth -= 1;
+        result
+    }
+
+    fn signed(&mut self) -> Parsed {
+        let start = self.peek()?.span.start;
+        let mut negate = false;
+        loop {
+            match self.peek()?.tok {
+                Tok::Plus => {}
+                Tok::Minus => negate = !negate,
+                _ => break,
+            }
+            self.bump()?;
+        }
+        let (id, span) = self.power()?;
+        let id = if negate { self.graph.neg(id) } else { id };
+        Ok((id, start..span.end))
+    }
+
+    /// `power := atom ('^' unary)?`, so `^` is right-associative, binds tighter than a sign on
+    /// its left and allows one on its right (`-x^2 = -(x^2)`, `2^-1`).
+    fn power(&mut self) -> Parsed {
+        let (base, base_span) = self.atom()?;
+        if !matches!(self.peek()?.tok, Tok::Caret) {
+            return Ok((base, base_span));
+        }
+        self.bump()?;
+        let exponent = self.unary()?;
+        self.raise((base, base_span), exponent)
+    }
+
+    /// `base^exp` for a parsed exponent, which must fold to an integer or half-integer.
+    /// (Kept out of [`Parser::power`] so that the recursive frames stay small.)
+    fn raise(
+        &mut self,
+        (base, base_span): (ExprId, Range<usize>),
+        exponent: (ExprId, Range<usize>),
+    ) -> Parsed {
+        let (exp, exp_span) = exponent;
+        let span = base_span.start..exp_span.end;
+        let bad = |p: &Self, kind| Err(p.error(kind, exp_span.clone()));
+        let Some(value) = self.graph.as_const(exp).cloned() else {
+            return bad(self, ParseErrorKind::BadExponent);
+        };
+        let twice = value.mul(&Rational::int(2));
+        if !twice.is_integer() {
+            return bad(self, ParseErrorKind::BadExponent);
+        }
+        // An integer n, or a half-integer p/2 written as sqrt(base)^p.
+        let (base, n) = if value.is_integer() {
+            (base, value.to_i64())
+        } else {
+            (self.graph.sqrt(base), twice.to_i64())
+        };
+        let Some(n) = n.and_then(|n| i32::try_from(n).ok()) else {
+            return bad(self, ParseErrorKind::ExponentOverflow);
+        };
+        if self.folds_too_big(base, n) {
+            return bad(self, ParseErrorKind::ExponentOverflow);
+        }
+        let id = self.graph.pow(base, n).map_err(|e| match e {
+            ExprError::DivisionByZero => self.graph_error(e, base_span.clone()),
+            ExprError::ExponentOverflow => self.graph_error(e, exp_span.clone()),
+        })?;
+        Ok((id, span))
+    }
+
+    /// Whether `base^n` would fold to a constant (or coefficient) of more than
+    /// [`MAX_CONSTANT_BITS`] bits.
+    fn folds_too_big(&self, base: ExprId, n: i32) -> bool {
+        let coefficient = match self.graph.node(base) {
+            Node::Const(c) => c,
+            Node::Mul(factors) => match factors.first().map(|&f| self.graph.node(f)) {
+                Some(Node::Const(c)) => c,
+                _ => return false,
+            },
+            _ => return false,
+        };
+        let bits = (coefficient.numer().bits() + coefficient.denom().bits()).saturating_sub(2);
+        bits.saturating_mul(u64::from(n.unsigned_abs())) > MAX_CONSTANT_BITS
+    }
+
+    /// `atom := number | identifier | identifier '(' args ')' | '(' expr ')'`
+    fn atom(&mut self) -> Parsed {
+        let token = self.bump()?;
+        match token.tok {
+            Tok::Num => self.number(token.span),
+            Tok::Ident(name) => {
+                if matches!(self.peek()?.tok, Tok::LParen) {
+                    self.call(name, token.span)
+                } else {
+                    self.identifier(name, token.span)
+                }
+            }
+            Tok::LParen => {
+                self.open_parens += 1;
+                let (id, _) = self.expr()?;
+                let close = self.bump()?;
+                self.open_parens -= 1;
+                match close.tok {
+                    Tok::RParen => Ok((id, token.span.start..close.span.end)),
+                    Tok::End => Err(self.error(ParseErrorKind::UnbalancedParen, token.span)),
+                    _ => Err(self.unexpected(&close, "')'")),
+                }
+            }
+            Tok::RParen if self.open_parens == 0 => {
+                Err(self.error(ParseErrorKind::UnbalancedParen, token.span))
+            }
+            _ => Err(self.unexpected(&token, "an expression")),
+        }
+    }
+
+    fn number(&mut self, span: Range<usize>) -> Parsed {
+        let literal = self.lexer.text.get(span.clone()).unwrap_or("");
+        match Rational::parse_decimal(literal) {
+            Ok(value) => Ok((self.graph.constant(value), span)),
+            Err(_) => Err(self.error(ParseErrorKind::BadNumber(literal.to_owned()), span)),
+        }
+    }
+
+    fn identifier(&mut self, raw: &str, span: Range<usize>) -> Parsed {
+        if raw == "pi" || raw == "π" {
+            return Ok((self.graph.pi(), span));
+        }
+        if function(raw).is_some() {
+            let next = self.peek()?.clone();
+            return Err(self.unexpected(&next, "'(' after a function name"));
+        }
+        let name = normalise(raw);
+        let id = match (self.resolve)(self.graph, &name) {
+            Resolution::Symbol => self.graph.symbol(&name),
+            Resolution::Expr(id) if id.index() < self.graph.len() => id,
+            Resolution::Expr(id) => {
+                let message = format!("the resolver gave '{name}' the id {id}, not in the graph");
+                return Err(self.error(ParseErrorKind::Rejected(message), span));
+            }
+            Resolution::Reject(message) => {
+                return Err(self.error(ParseErrorKind::Rejected(message), span));
+            }
+        };
+        Ok((id, span))
+    }
+
+    /// A call `name(args)`; the next token is the `(`.
+    fn call(&mut self, name: &str, name_span: Range<usize>) -> Parsed {
+        let open = self.bump()?;
+        let Some(function) = function(name) else {
+            return Err(self.error(ParseErrorKind::UnknownFunction(name.to_owned()), name_span));
+        };
+        self.open_parens += 1;
+        let mut args = Vec::with_capacity(1);
+        let end = if matches!(self.peek()?.tok, Tok::RParen) {
+            self.bump()?.span.end
+        } else {
+            loop {
+                args.push(self.expr()?.0);
+                let next = self.bump()?;
+                match next.tok {
+                    Tok::Comma => {}
+                    Tok::RParen => break next.span.end,
+                    Tok::End => return Err(self.error(ParseErrorKind::UnbalancedParen, open.span)),
+                    _ => return Err(self.unexpected(&next, "',' or ')'")),
+                }
+            }
+        };
+        self.open_parens -= 1;
+        self.apply(function, name, &args, name_span.start..end)
+    }
+
+    /// The value of a call with parsed arguments.
+    fn apply(
+        &mut self,
+        function: Function,
+        name: &str,
+        args: &[ExprId],
+        span: Range<usize>,
+    ) -> Parsed {
+        let [arg] = *args else {
+            let kind = ParseErrorKind::WrongArity {
+                function: name.to_owned(),
+                expected: 1,
+                found: args.len(),
+            };
+            return Err(self.error(kind, span));
+        };
+        let g = &mut *self.graph;
+        let result = match function {
+            Function::Plain(f) => Ok(g.func(f, arg)),
+            Function::Tan => {
+                let (s, c) = (g.sin(arg), g.cos(arg));
+                g.div(s, c)
+            }
+            Function::Sec => {
+                let c = g.cos(arg);
+                g.pow(c, -1)
+            }
+            Function::Csc => {
+                let s = g.sin(arg);
+                g.pow(s, -1)
+            }
+            Function::Cot => {
+                let (s, c) = (g.sin(arg), g.cos(arg));
+                g.div(c, s)
+            }
+        };
+        let id = result.map_err(|e| self.graph_error(e, span.clone()))?;
+        Ok((id, span))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::evaluate;
+    use proptest::prelude::*;
+
+    #[track_caller]
+    fn err(text: &str) -> ParseError {
+        match parse(&mut Graph::new(), text) {
+            Ok(id) => panic!("{text:?} parsed to {id:?}"),
+            Err(e) => e,
+        }
+    }
+
+    /// The kind and 1-based column of the error for `text`.
+    #[track_caller]
+    fn kind_at(text: &str) -> (ParseErrorKind, usize) {
+        let e = err(text);
+        assert_eq!(e.column(text), e.column, "stored and computed column of {text:?}");
+        let column = e.column(text);
+        (e.kind, column)
+    }
+
+    #[track_caller]
+    fn rendered(text: &str) -> String {
+        err(text).render(text)
+    }
+
+    #[track_caller]
+    fn value(text: &str, values: &[(&str, f64)]) -> f64 {
+        let mut g = Graph::new();
+        let e = parse(&mut g, text).unwrap();
+        evaluate(&g, e, values).unwrap()
+    }
+
+    /// Asserts that all texts parse to the same id of one graph.
+    #[track_caller]
+    fn same(texts: &[&str]) {
+        let mut g = Graph::new();
+        let ids: Vec<ExprId> = texts.iter().map(|t| parse(&mut g, t).unwrap()).collect();
+        for (t, id) in texts.iter().zip(&ids) {
+            assert_eq!(*id, ids[0], "{t:?} differs from {:?}", texts[0]);
+        }
+    }
+
+    #[test]
+    fn joint_angle_spellings_are_one_symbol() {
+        let mut g = Graph::new();
+        let ids: Vec<ExprId> =
+            ["θ2", "theta2", "q2"].iter().map(|t| parse(&mut g, t).unwrap()).collect();
+        assert_eq!(ids, [ids[0]; 3]);
+        assert_eq!(g.symbol_name(g.as_sym(ids[0]).unwrap()), "q2");
+        assert_eq!(g.find_symbol("θ2"), None);
+        let bare = parse(&mut g, "θ").unwrap();
+        assert_eq!(g.symbol_name(g.as_sym(bare).unwrap()), "θ");
+        same(&["2*θ10 - theta1", "2*q10 - q1"]);
+    }
+
+    #[test]
+    fn decimals_are_exact() {
+        let mut g = Graph::new();
+        for (text, num, den) in [("0.8", 4, 5), ("1e-3", 1, 1000), (".5", 1, 2), ("2.50E1", 25, 1)]
+        {
+            let id = parse(&mut g, text).unwrap();
+            assert_eq!(g.as_const(id), Rational::new(num, den).as_ref(), "{text}");
+        }
+        same(&["0.8*q1", "4/5*q1", "q1*8/10"]);
+    }
+
+    #[test]
+    fn pi_and_unicode_operators() {
+        let mut g = Graph::new();
+        let pi = g.pi();
+        assert_eq!(parse(&mut g, "pi").unwrap(), pi);
+        assert_eq!(parse(&mut g, "π").unwrap(), pi);
+        assert!((value("cos(π)", &[]) + 1.0).abs() < 1e-15);
+        same(&["2·q1 − q2×3", "2*q1 - q2*3", "2\u{a0}*\u{2003}q1\t-\nq2 * 3"]);
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(value("-x^2", &[("x", 3.0)]), -9.0);
+        assert_eq!(value("(-x)^2", &[("x", 3.0)]), 9.0);
+        assert_eq!(value("-2^2", &[]), -4.0);
+        assert_eq!(value("2^3^2", &[]), 512.0);
+        assert_eq!(value("2**3**2", &[]), 512.0);
+        assert_eq!(value("2^-1", &[]), 0.5);
+        assert_eq!(value("1 + 2*3", &[]), 7.0);
+        assert_eq!(value("(1 + 2)*3", &[]), 9.0);
+        assert_eq!(value("8/2/2", &[]), 2.0);
+        assert_eq!(value("2 - 3 - 4", &[]), -5.0);
+        assert_eq!(value("2*-3 + +4", &[]), -2.0);
+        assert_eq!(value("x/y*z", &[("x", 6.0), ("y", 3.0), ("z", 5.0)]), 10.0);
+        assert_eq!(value("2^(1+1)", &[]), 4.0);
+    }
+
+    #[test]
+    fn functions() {
+        same(&["tan(q1)", "sin(q1)/cos(q1)", "sin(q1)*cos(q1)^-1"]);
+        same(&["cot(q1)", "cos(q1)/sin(q1)"]);
+        same(&["sec(q1) + csc(q2)", "1/cos(q1) + 1/sin(q2)"]);
+        same(&["log(q1)", "ln(q1)"]);
+        let tan = value("tan(x)", &[("x", 0.3)]);
+        assert!((tan - 0.3f64.tan()).abs() < 1e-15);
+        assert_eq!(value("abs(-2) + sign(-3) + exp(0) + sqrt(9/4)", &[]), 3.5);
+    }
+
+    #[test]
+    fn half_integer_exponents_are_square_roots() {
+        same(&["q1^0.5", "sqrt(q1)", "q1^(1/2)", "q1**.5"]);
+        same(&["q1^(3/2)", "sqrt(q1)^3", "sqrt(q1)^2 * sqrt(q1)"]);
+        same(&["q1^-0.5", "1/sqrt(q1)"]);
+        same(&["4^0.5", "2"]);
+        let v = value("2^1.5", &[]);
+        assert!((v - 2f64.powf(1.5)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn error_kinds_and_columns() {
+        use ParseErrorKind as K;
+        let token = |found: &str, expected| K::UnexpectedToken { found: found.into(), expected };
+        assert_eq!(kind_at(""), (K::Empty, 1));
+        assert_eq!(kind_at(" \t\u{2003}"), (K::Empty, 1));
+        assert_eq!(kind_at("q1 $ q2"), (K::UnexpectedChar('$'), 4));
+        assert_eq!(kind_at("θ1 + @"), (K::UnexpectedChar('@'), 6));
+        assert_eq!(kind_at("q1 + * q2"), (token("*", "an expression"), 6));
+        assert_eq!(kind_at("q1 +  "), (token("", "an expression"), 5));
+        assert_eq!(kind_at("(1 + )"), (token(")", "an expression"), 6));
+        assert_eq!(kind_at("(q1 q2)"), (token("q2", "')'"), 5));
+        assert_eq!(kind_at("sin(q1 q2)"), (token("q2", "',' or ')'"), 8));
+        assert_eq!(kind_at("sin q1"), (token("q1", "'(' after a function name"), 5));
+        assert_eq!(kind_at("(q1 + q2"), (K::UnbalancedParen, 1));
+        assert_eq!(kind_at("2*(sin(q1)"), (K::UnbalancedParen, 3));
+        assert_eq!(kind_at("cos(q1"), (K::UnbalancedParen, 4));
+        assert_eq!(kind_at("q1 + q2)"), (K::UnbalancedParen, 8));
+        assert_eq!(kind_at(")"), (K::UnbalancedParen, 1));
+        assert_eq!(kind_at("q1 q2"), (K::TrailingInput, 4));
+        assert_eq!(kind_at("sinh(q1)"), (K::UnknownFunction("sinh".into()), 1));
+        assert_eq!(kind_at("q1 * pi(2)"), (K::UnknownFunction("pi".into()), 6));
+        assert_eq!(kind_at("1.2.3"), (K::BadNumber("1.2.3".into()), 1));
+        assert_eq!(kind_at("q1 + 2e"), (K::BadNumber("2e".into()), 6));
+        assert_eq!(kind_at("3q1"), (K::BadNumber("3q1".into()), 1));
+        assert_eq!(kind_at("."), (K::BadNumber(".".into()), 1));
+        assert_eq!(kind_at("1e99999"), (K::BadNumber("1e99999".into()), 1));
+        assert_eq!(kind_at("q1^q2"), (K::BadExponent, 4));
+        assert_eq!(kind_at("q1^(1/3)"), (K::BadExponent, 4));
+        assert_eq!(kind_at("q1^pi"), (K::BadExponent, 4));
+        assert_eq!(kind_at("q1^3000000000"), (K::ExponentOverflow, 4));
+        assert_eq!(kind_at("(q1^65536)^65536"), (K::ExponentOverflow, 12));
+        assert_eq!(kind_at("1 + 10^999999999"), (K::ExponentOverflow, 8));
+        assert_eq!(kind_at("q1/(q2 - q2)"), (K::DivisionByZero, 4));
+        assert_eq!(kind_at("1 + 0^-1"), (K::DivisionByZero, 5));
+        assert_eq!(kind_at("2*csc(0)"), (K::DivisionByZero, 3));
+        let arity = |found| K::WrongArity { function: "sin".into(), expected: 1, found };
+        assert_eq!(kind_at("sin(q1, q2)"), (arity(2), 1));
+        assert_eq!(kind_at("1+sin()"), (arity(0), 3));
+        assert_eq!(kind_at(&format!("{}x{}", "(".repeat(300), ")".repeat(300))), (K::TooDeep, 257));
+        assert_eq!(kind_at(&"2^".repeat(300)).0, K::TooDeep);
+    }
+
+    #[test]
+    fn messages() {
+        let message = |text: &str| err(text).to_string();
+        assert_eq!(message("(q1 q2)"), "expected ')', found 'q2' at column 5");
+        assert_eq!(message("q1 +"), "expected an expression, found end of input at column 5");
+        assert_eq!(
+            message("q1^q2"),
+            "exponent must be an integer or half-integer constant at column 4"
+        );
+        assert_eq!(message("sin(1, 2)"), "function 'sin' takes 1 argument, found 2 at column 1");
+        assert_eq!(message("q1 / 0"), "division by zero at column 6");
+        assert_eq!(err("q1 $").span, 3..4);
+        assert_eq!(err("q1 q2 + q3  ").span, 3..10);
+        assert_eq!(err("x + 2^0.5^2").span, 6..11);
+    }
+
+    #[test]
+    fn nesting_within_the_limit_and_long_sign_chains_parse() {
+        let nested =
+            |open: &str, n, close: &str| format!("{}q1{}", open.repeat(n), close.repeat(n));
+        same(&[&nested("(", 255, ")"), "q1"]);
+        let mut g = Graph::new();
+        let deepest_calls = parse(&mut g, &nested("abs(", 255, ")")).unwrap();
+        assert_eq!(g.dag_size(&[deepest_calls]), 256);
+        assert_eq!(err(&nested("abs(", 256, ")")).kind, ParseErrorKind::TooDeep);
+        assert!(parse(&mut g, &nested("sin(-(", 127, "))")).is_ok());
+        assert_eq!(err(&nested("sin(-(", 128, "))")).kind, ParseErrorKind::TooDeep);
+        same(&[&format!("{}1", "1^".repeat(255)), "1"]);
+        assert_eq!(err(&format!("{}1", "1^".repeat(256))).kind, ParseErrorKind::TooDeep);
+        same(&[&format!("{}q1", "-".repeat(10_001)), "-q1"]);
+        let long_sum = vec!["q1"; 5000].join(" + ");
+        same(&[&long_sum, "5000*q1"]);
+    }
+
+    #[test]
+    fn rendered_errors() {
+        insta::assert_snapshot!(rendered("2 * sinh(q1)"), @r"
+        error: unknown function 'sinh' at column 5
+          2 * sinh(q1)
+              ^^^^
+        ");
+        insta::assert_snapshot!(rendered("θ1 + (θ2 * 3"), @r"
+        error: unbalanced parenthesis at column 6
+          θ1 + (θ2 * 3
+               ^
+        ");
+        insta::assert_snapshot!(rendered("sin(θ1)/(θ2 − θ2) + 1"), @r"
+        error: division by zero at column 9
+          sin(θ1)/(θ2 − θ2) + 1
+                  ^^^^^^^^^
+        ");
+        insta::assert_snapshot!(rendered("q1 +"), @r"
+        error: expected an expression, found end of input at column 5
+          q1 +
+              ^
+        ");
+    }
+
+    #[test]
+    fn resolver_rejects_at_the_identifier() {
+        let mut g = Graph::new();
+        let text = "sin(q1) + θ9";
+        let mut seen = Vec::new();
+        let e = parse_with(&mut g, text, &mut |_, name| {
+            seen.push(name.to_owned());
+            match name.strip_prefix('q').and_then(|n| n.parse::<usize>().ok()) {
+                Some(1..=3) => Resolution::Symbol,
+                _ => Resolution::Reject(format!(
+                    "joint {name} does not exist; the robot has 3 joints"
+                )),
+            }
+        })
+        .unwrap_err();
+        assert_eq!(seen, ["q1", "q9"]);
+        assert_eq!(e.span, 10..13);
+        assert_eq!(e.column(text), 11);
+        insta::assert_snapshot!(e.render(text), @r"
+        error: joint q9 does not exist; the robot has 3 joints at column 11
+          sin(q1) + θ9
+                    ^^
+        ");
+    }
+
+    #[test]
+    fn resolver_substitutes_expressions() {
+        let mut g = Graph::new();
+        let q1 = g.symbol("q1");
+        let q2 = g.symbol("q2");
+        let s = g.sin(q2);
+        let manipulability = g.mul(&[q1, s]);
+        let mut seen = Vec::new();
+        let mut resolve = |_: &mut Graph, name: &str| {
+            seen.push(name.to_owned());
+            match name {
+                "manipulability" => Resolution::Expr(manipulability),
+                _ => Resolution::Symbol,
+            }
+        };
+        let e = parse_with(&mut g, "2*manipulability^2 + theta3 + pi", &mut resolve).unwrap();
+        assert_eq!(seen, ["manipulability", "q3"]);
+        let expected = parse(&mut g, "2*(q1*sin(q2))^2 + q3 + pi").unwrap();
+        assert_eq!(e, expected);
+    }
+
+    fn check_total(text: &str) {
+        let mut g = Graph::new();
+        if let Err(e) = parse(&mut g, text) {
+            let Range { start, end } = e.span.clone();
+            assert!(start <= end && end <= text.len(), "span {start}..{end} of {text:?}");
+            assert!(text.is_char_boundary(start) && text.is_char_boundary(end), "{text:?}");
+            assert_eq!(e.column(text), e.column);
+            assert!(e.render(text).starts_with("error: "));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn never_panics_on_arbitrary_text(text in ".*") {
+            check_total(&text);
+        }
+
+        #[test]
+        fn never_panics_on_grammar_like_text(text in "[q0-9a-z+\\-*/^() .,θπ−·eE]{0,40}") {
+            check_total(&text);
+        }
+    }
+}

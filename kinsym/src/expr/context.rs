@@ -271,6 +271,15 @@ impl<'c> ops::Sub<Ex<'c>> for i64 {
     }
 }
 
+impl<'c> ops::Div<Ex<'c>> for i64 {
+    type Output = Ex<'c>;
+    /// # Panics
+    /// When the divisor is an exact zero.
+    fn div(self, rhs: Ex<'c>) -> Ex<'c> {
+        rhs.cx.int(self) / rhs
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,6 +18,8 @@ pub struct Graph {
     symbol_memo: FxHashMap<String, SymbolId>,
     /// Derivatives already computed, keyed by (expression, variable); see [`crate::diff`].
     pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// Normal forms already computed; see [`crate::simplify`].
+    pub(crate) simplify_memo: FxHashMap<ExprId, ExprId>,
 }
 
 impl Default for Graph {
@@ -28,6 +30,7 @@ impl Default for Graph {
             symbols: Vec::new(),
             symbol_memo: FxHashMap::default(),
             diff_memo: FxHashMap::default(),
+            simplify_memo: FxHashMap::default(),
         };
         let pi = graph.symbol_id("pi");
         debug_assert_eq!(pi, SymbolId::PI);
