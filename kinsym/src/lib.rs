@@ -2,10 +2,10 @@
 //! kinematically redundant robot arms (Baillieul, 1985).
 //!
 //! The crate is layered; each module uses only those listed before it:
-//! [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`diff`]
+//! [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`mod@diff`]
 //! (derivatives), [`eval`] (the floating-point interpreter), [`parse`] (text to expressions),
-//! [`simplify`] (the canonical trigonometric normal form and the display form) and [`print`]
-//! (Unicode, ASCII, LaTeX and snapshot printers).
+//! [`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
+//! display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).
 #![deny(missing_docs)]
 
 pub mod diff;

@@ -212,6 +212,11 @@ impl Poly {
         self.terms.is_empty()
     }
 
+    /// Whether there is no term (the zero polynomial).
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
     /// The value if the polynomial is a constant.
     pub fn as_constant(&self) -> Option<Rational> {
         match self.terms.as_slice() {
