@@ -183,3 +183,88 @@ proptest! {
         }
     }
 }
+
+#[path = "../benches/fixtures.rs"]
+#[allow(dead_code, reason = "shared with the benches, which use more of it")]
+mod fixtures;
+
+/// Determinant by Gaussian elimination with partial pivoting (an independent numeric check).
+fn numeric_det(mut a: Vec<Vec<f64>>) -> f64 {
+    let n = a.len();
+    let mut det = 1.0;
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap();
+        if pivot != col {
+            a.swap(pivot, col);
+            det = -det;
+        }
+        det *= a[col][col];
+        for row in col + 1..n {
+            let f = a[row][col] / a[col][col];
+            for k in col..n {
+                a[row][k] -= f * a[col][k];
+            }
+        }
+    }
+    det
+}
+
+#[test]
+fn symbolic_minors_stay_polynomial_and_correct() {
+    let rows = 6;
+    let cols = rows + 1;
+    let mut g = Graph::new();
+    let laplace = fixtures::minors(&mut g, rows);
+    // One sum per column subset (2^7) plus products and entries: a few hundred nodes, where a
+    // tree of the Leibniz expansion would have 7·6!·6 ≈ 30 000.
+    let size = g.dag_size(&laplace);
+    assert!(size < 1000, "DAG of {size} nodes");
+    // Berkowitz: O(n⁴) nodes per minor, so growth from n = 3 to n = 6 stays below (6/3)^5.
+    let berkowitz = fixtures::minors_berkowitz(&mut g, rows);
+    let mut g3 = Graph::new();
+    let small = fixtures::minors_berkowitz(&mut g3, 3);
+    let (big_size, small_size) = (g.dag_size(&berkowitz), g3.dag_size(&small));
+    assert!(big_size < 32 * small_size, "{big_size} vs {small_size}");
+    // Values against elimination at a random-looking point.
+    let mut b = Bindings::new(&g);
+    let value_of = |name: String, k: usize| (name, 0.37 * k as f64 - 1.1 + (k as f64).sin());
+    let mut vals = std::collections::BTreeMap::new();
+    for j in 0..cols {
+        let (n, v) = value_of(format!("q{}", j + 1), j + 1);
+        vals.insert(n, v);
+    }
+    for i in 0..rows {
+        for j in 0..cols {
+            let (n, v) = value_of(format!("a{i}{j}"), 10 + i * cols + j);
+            vals.insert(n, v);
+        }
+    }
+    for (n, v) in &vals {
+        if let Some(s) = g.find_symbol(n) {
+            b.set(s, *v);
+        }
+    }
+    let symbolic = Tape::new(&g, &laplace).eval(&b);
+    let symbolic_b = Tape::new(&g, &berkowitz).eval(&b);
+    for skip in 0..cols {
+        let m: Vec<Vec<f64>> = (0..rows)
+            .map(|i| {
+                (0..cols)
+                    .filter(|&j| j != skip)
+                    .map(|j| {
+                        let angle = vals[&format!("q{}", j + 1)]
+                            + vals[&format!("q{}", (j + i) % cols + 1)];
+                        let t = if (i + j) % 2 == 0 { angle.cos() } else { angle.sin() };
+                        vals[&format!("a{i}{j}")] * t
+                    })
+                    .collect()
+            })
+            .collect();
+        let expected = numeric_det(m);
+        assert!(
+            close(symbolic[skip], expected, 1e-10),
+            "minor {skip}: {} vs {expected}",
+            symbolic[skip]
+        );
+    }
+}

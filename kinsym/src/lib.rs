@@ -7,6 +7,7 @@
 //! [`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
 //! display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).
 #![deny(missing_docs)]
+#![doc = include_str!("../../README.md")]
 
 pub mod diff;
 pub mod eval;
