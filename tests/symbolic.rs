@@ -199,10 +199,11 @@ fn numeric_det(mut a: Vec<Vec<f64>>) -> f64 {
             det = -det;
         }
         det *= a[col][col];
-        for row in col + 1..n {
-            let f = a[row][col] / a[col][col];
-            for k in col..n {
-                a[row][k] -= f * a[col][k];
+        let pivot_row = a[col].clone();
+        for row in a.iter_mut().skip(col + 1) {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * p;
             }
         }
     }
@@ -246,7 +247,7 @@ fn symbolic_minors_stay_polynomial_and_correct() {
     }
     let symbolic = Tape::new(&g, &laplace).eval(&b);
     let symbolic_b = Tape::new(&g, &berkowitz).eval(&b);
-    for skip in 0..cols {
+    for (skip, (laplace_value, berkowitz_value)) in symbolic.iter().zip(&symbolic_b).enumerate() {
         let m: Vec<Vec<f64>> = (0..rows)
             .map(|i| {
                 (0..cols)
@@ -261,10 +262,12 @@ fn symbolic_minors_stay_polynomial_and_correct() {
             })
             .collect();
         let expected = numeric_det(m);
+        // Both are sums of ~6! products of O(1) terms: 1e-10 relative leaves a wide margin
+        // over the ~1e-14 rounding of either evaluation.
         assert!(
-            close(symbolic[skip], expected, 1e-10),
-            "minor {skip}: {} vs {expected}",
-            symbolic[skip]
+            close(*laplace_value, expected, 1e-10),
+            "minor {skip}: {laplace_value} vs {expected}"
         );
+        assert!(close(*berkowitz_value, expected, 1e-10), "Berkowitz {skip}: {berkowitz_value}");
     }
 }
