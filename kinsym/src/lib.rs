@@ -12,6 +12,7 @@
 pub mod diff;
 pub mod eval;
 pub mod expr;
+pub mod kinematics;
 pub mod number;
 pub mod parse;
 pub mod poly;

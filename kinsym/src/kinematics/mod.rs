@@ -1,0 +1,104 @@
+//! Robots as serial chains, and the symbolic task model (f, J) the derivation starts from.
+//!
+//! A [`Chain`] is a sequence of fixed transforms and joints (revolute or prismatic about a unit
+//! axis of the current frame), built from a planar description, a Denavit–Hartenberg table
+//! (standard or modified), a TOML spec, a URDF file or a named preset. [`Chain::model`] turns a
+//! chain and a [`Task`] into a [`TaskModel`]: the symbolic forward kinematics and the task
+//! Jacobian as expressions of one [`crate::Graph`], with joint angles named `q1 … qn`.
+
+use crate::expr::{ExprId, SymbolId};
+
+/// Revolute or prismatic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the joint axis by `q` radians.
+    Revolute,
+    /// Translation along the joint axis by `q`.
+    Prismatic,
+}
+
+/// Which end-effector coordinates are controlled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Task {
+    /// x, y of the tip in the base plane (m = 2); the chain must be planar about z.
+    PlanarPosition,
+    /// x, y and the angle φ of the tip in the plane (m = 3).
+    PlanarPose,
+    /// x, y, z of the tip (m = 3).
+    Position,
+    /// Orientation only; J is the angular part of the geometric Jacobian (m = 3).
+    Orientation,
+    /// Full pose; J is the geometric Jacobian, linear rows first (m = 6), as Pinocchio's
+    /// LOCAL_WORLD_ALIGNED convention: the twist of the tip origin in base coordinates.
+    Pose,
+}
+
+impl Task {
+    /// The task dimension m.
+    pub fn dim(self) -> usize {
+        match self {
+            Task::PlanarPosition => 2,
+            Task::PlanarPose | Task::Position | Task::Orientation => 3,
+            Task::Pose => 6,
+        }
+    }
+
+    /// The name used on the command line and in specs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::PlanarPosition => "planar-position",
+            Task::PlanarPose => "planar-pose",
+            Task::Position => "position",
+            Task::Orientation => "orientation",
+            Task::Pose => "pose",
+        }
+    }
+
+    /// Every task, in a fixed order.
+    pub const ALL: [Task; 5] =
+        [Task::PlanarPosition, Task::PlanarPose, Task::Position, Task::Orientation, Task::Pose];
+
+    /// The task with this command-line name.
+    pub fn from_name(name: &str) -> Option<Task> {
+        Task::ALL.into_iter().find(|t| t.name() == name)
+    }
+}
+
+/// The symbolic forward kinematics of a chain for one task.
+#[derive(Clone, Debug)]
+pub struct TaskModel {
+    /// The task.
+    pub task: Task,
+    /// The joint variables `q1 … qn`, in chain order.
+    pub joints: Vec<SymbolId>,
+    /// Joint names as given by the source (URDF joint names, or `q1 …`).
+    pub joint_names: Vec<String>,
+    /// Joint limits (lower, upper) where known.
+    pub limits: Vec<Option<(f64, f64)>>,
+    /// The task function x = f(q) when it is a vector (planar tasks and `Position`); `None` for
+    /// `Orientation` and `Pose`, whose velocities are not derivatives of a coordinate vector.
+    pub f: Option<Vec<ExprId>>,
+    /// The task Jacobian, m rows of n entries.
+    pub jacobian: Vec<Vec<ExprId>>,
+    /// Tip position in the base frame.
+    pub position: [ExprId; 3],
+    /// Tip orientation in the base frame (rows of the rotation matrix).
+    pub rotation: [[ExprId; 3]; 3],
+}
+
+impl TaskModel {
+    /// The number of joints n.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The task dimension m.
+    pub fn task_dim(&self) -> usize {
+        self.jacobian.len()
+    }
+
+    /// The degree of redundancy r = n − m.
+    pub fn redundancy(&self) -> isize {
+        self.dof() as isize - self.task_dim() as isize
+    }
+}
