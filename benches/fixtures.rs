@@ -2,6 +2,7 @@
 //! quantities of the paper and a stress family of symbolic determinants.
 
 use kinsym::expr::{ExprId, Graph};
+use kinsym::matrix::{berkowitz_det, Minors};
 
 /// The planar 3R wrist point with symbolic lengths: returns (graph, J entries, n_J, G, ∂G/∂q).
 pub fn planar3r(g: &mut Graph) -> (Vec<ExprId>, Vec<ExprId>, ExprId, Vec<ExprId>) {
@@ -65,46 +66,21 @@ pub fn trig_matrix(g: &mut Graph, rows: usize) -> Vec<Vec<ExprId>> {
     entry
 }
 
-/// All maximal minors of [`trig_matrix`] by Laplace expansion along rows, memoised over column
-/// subsets: one node per subset instead of one per permutation (O(n·2ⁿ) nodes against the
-/// n!·n of a tree).
+/// All maximal minors of [`trig_matrix`] by kinsym's memoised Laplace expansion
+/// ([`kinsym::matrix::Minors`]): O(n·2ⁿ) nodes against the n!·n of a tree.
 pub fn minors(g: &mut Graph, rows: usize) -> Vec<ExprId> {
     let entry = trig_matrix(g, rows);
-    let cols = rows + 1;
-    // det of rows 0..k over column subset `mask` (k = popcount), memoised.
-    let mut memo = std::collections::BTreeMap::<u32, ExprId>::new();
-    fn det(
-        g: &mut Graph,
-        entry: &[Vec<ExprId>],
-        mask: u32,
-        memo: &mut std::collections::BTreeMap<u32, ExprId>,
-    ) -> ExprId {
-        if mask == 0 {
-            return g.int(1);
-        }
-        if let Some(&d) = memo.get(&mask) {
-            return d;
-        }
-        let row = mask.count_ones() as usize - 1;
-        let mut terms = Vec::new();
-        let cols: Vec<usize> = (0..32).filter(|c| mask & (1 << c) != 0).collect();
-        for (pos, &c) in cols.iter().enumerate() {
-            let sub = det(g, entry, mask & !(1 << c), memo);
-            let t = g.mul(&[entry[row][c], sub]);
-            // Expansion along the last row k−1 of the k×k block: sign (−1)^(k−1+pos).
-            let t = if (pos + cols.len() - 1) % 2 == 0 { t } else { g.neg(t) };
-            terms.push(t);
-        }
-        let d = g.add(&terms);
-        memo.insert(mask, d);
-        d
-    }
-    let all = (1u32 << cols) - 1;
-    (0..cols).map(|skip| det(g, &entry, all & !(1 << skip), &mut memo)).collect()
+    let mut table = Minors::new(entry);
+    (0..=rows)
+        .map(|skip| {
+            let cols: Vec<usize> = (0..=rows).filter(|&c| c != skip).collect();
+            table.minor(g, &cols)
+        })
+        .collect()
 }
 
-/// All maximal minors of [`trig_matrix`] by Berkowitz's division-free algorithm, O(n⁴) nodes
-/// per determinant: polynomial growth, at the price of more nodes than Laplace for small n.
+/// All maximal minors of [`trig_matrix`] by Berkowitz's division-free algorithm
+/// ([`kinsym::matrix::berkowitz_det`]), O(n⁴) nodes per determinant.
 pub fn minors_berkowitz(g: &mut Graph, rows: usize) -> Vec<ExprId> {
     let entry = trig_matrix(g, rows);
     (0..=rows)
@@ -118,49 +94,4 @@ pub fn minors_berkowitz(g: &mut Graph, rows: usize) -> Vec<ExprId> {
             berkowitz_det(g, &square)
         })
         .collect()
-}
-
-/// det A for a square matrix of expressions, without division (Berkowitz 1984): the
-/// characteristic polynomial of A is T(A)·p(A₁), where A = [[a, R], [C, A₁]] and T(A) is the
-/// lower-triangular Toeplitz matrix with first column (1, −a, −R C, −R A₁ C, −R A₁² C, …).
-pub fn berkowitz_det(g: &mut Graph, a: &[Vec<ExprId>]) -> ExprId {
-    let n = a.len();
-    // p holds the coefficients of det(xI − M) for the trailing principal block M, highest first.
-    let last = a[n - 1][n - 1];
-    let mut p = vec![g.int(1), g.neg(last)];
-    for k in (0..n - 1).rev() {
-        let m = n - 1 - k; // size of the trailing block A₁
-        let row: Vec<ExprId> = (k + 1..n).map(|j| a[k][j]).collect();
-        let mut v: Vec<ExprId> = (k + 1..n).map(|i| a[i][k]).collect();
-        // First column of T: 1, −a, then −R A₁^j C for j = 0..m−1.
-        let mut column = vec![g.int(1), g.neg(a[k][k])];
-        for j in 0..m {
-            let dot: Vec<ExprId> = row.iter().zip(&v).map(|(&r, &c)| g.mul(&[r, c])).collect();
-            let dot = g.add(&dot);
-            column.push(g.neg(dot));
-            if j + 1 < m {
-                v = (0..m)
-                    .map(|i| {
-                        let t: Vec<ExprId> =
-                            (0..m).map(|l| g.mul(&[a[k + 1 + i][k + 1 + l], v[l]])).collect();
-                        g.add(&t)
-                    })
-                    .collect();
-            }
-        }
-        // p ← T·p, T being (m+2)×(m+1) lower-triangular Toeplitz.
-        p = (0..m + 2)
-            .map(|i| {
-                let t: Vec<ExprId> =
-                    (0..=i.min(m)).map(|l| g.mul(&[column[i - l], p[l]])).collect();
-                g.add(&t)
-            })
-            .collect();
-    }
-    // det(xI − A) at x = 0 is (−1)ⁿ det A.
-    if n % 2 == 0 {
-        p[n]
-    } else {
-        g.neg(p[n])
-    }
 }

@@ -9,15 +9,21 @@
 #![deny(missing_docs)]
 #![doc = include_str!("../../README.md")]
 
+pub mod derivation;
 pub mod diff;
 pub mod eval;
+pub mod evaluation;
 pub mod expr;
 pub mod kinematics;
+pub mod matrix;
 pub mod number;
+pub mod objective;
 pub mod parse;
 pub mod poly;
 pub mod print;
+pub mod show;
 pub mod simplify;
+pub mod solve;
 
 pub use diff::diff;
 pub use expr::{cos, sin, Context, Ex, ExprError, ExprId, Func, Graph, Node, SymbolId};

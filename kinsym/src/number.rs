@@ -313,6 +313,18 @@ impl Rational {
         value.ok_or_else(malformed)
     }
 
+    /// The decimal number that a float prints as (its shortest round-trip representation):
+    /// `0.36_f64` becomes exactly 9/25, which is what a person who wrote `0.36` meant.
+    /// `None` for NaN or an infinity.
+    pub fn from_f64_decimal(value: f64) -> Option<Rational> {
+        if !value.is_finite() {
+            return None;
+        }
+        let text = format!("{:e}", value.abs());
+        let r = Rational::parse_decimal(&text).ok()?;
+        Some(if value < 0.0 { r.neg() } else { r })
+    }
+
     /// The nearest rational with a power-of-two denominator to a finite float, exactly.
     /// `None` for NaN or an infinity.
     pub fn from_f64(value: f64) -> Option<Rational> {
@@ -375,6 +387,15 @@ mod tests {
         assert!(Rational::parse_decimal(".").is_err());
         assert!(Rational::parse_decimal("1e").is_err());
         assert!(Rational::parse_decimal("1e99999999999999999999").is_err());
+    }
+
+    #[test]
+    fn floats_read_as_the_decimals_they_print_as() {
+        assert_eq!(Rational::from_f64_decimal(0.36), Rational::new(9, 25));
+        assert_eq!(Rational::from_f64_decimal(-2.96), Rational::new(-74, 25));
+        assert_eq!(Rational::from_f64_decimal(1e-20), Rational::parse_decimal("1e-20").ok());
+        assert_eq!(Rational::from_f64_decimal(f64::NAN), None);
+        assert_ne!(Rational::from_f64(0.36), Rational::new(9, 25), "binary value differs");
     }
 
     #[test]

@@ -1,0 +1,220 @@
+//! Symbolic determinants and minors over the expression DAG.
+//!
+//! The extended-Jacobian derivation needs many determinants of one matrix: the maximal minors
+//! of J (the null-space vector n_J, the basis Z, Cauchy–Binet for det JJᵀ) and det J_e of the
+//! matrix J extended by more rows. [`Minors`] computes `det(rows 0..k, columns S)` by Laplace
+//! expansion along row k−1, memoised per column set S, so all of these share one table: the
+//! minors of J are the top-level entries of J_e's expansion. The DAG then has one sum per column
+//! subset (O(n·2ⁿ) nodes for an n-column matrix) instead of one product per permutation; for
+//! the at most 8 joints of the arms kinsym targets that is the smallest form. [`berkowitz_det`]
+//! is the division-free O(n⁴) alternative for larger matrices.
+
+use rustc_hash::FxHashMap;
+
+use crate::expr::{ExprId, Graph};
+
+/// Memoised minors of a matrix of expressions over its leading rows.
+#[derive(Clone, Debug)]
+pub struct Minors {
+    rows: Vec<Vec<ExprId>>,
+    memo: FxHashMap<u64, ExprId>,
+}
+
+impl Minors {
+    /// A table for a matrix given as rows (all of the same length, at most 64 columns).
+    pub fn new(rows: Vec<Vec<ExprId>>) -> Minors {
+        debug_assert!(rows.iter().all(|r| r.len() == rows[0].len() && r.len() <= 64));
+        Minors { rows, memo: FxHashMap::default() }
+    }
+
+    /// The number of columns.
+    pub fn cols(&self) -> usize {
+        self.rows.first().map_or(0, Vec::len)
+    }
+
+    /// The determinant of the leading `|cols|` rows restricted to the columns `cols` (in
+    /// increasing order): the minor with those columns.
+    pub fn minor(&mut self, graph: &mut Graph, cols: &[usize]) -> ExprId {
+        let mask = cols.iter().fold(0u64, |m, &c| m | (1 << c));
+        self.by_mask(graph, mask)
+    }
+
+    fn by_mask(&mut self, graph: &mut Graph, mask: u64) -> ExprId {
+        if mask == 0 {
+            return graph.int(1);
+        }
+        if let Some(&d) = self.memo.get(&mask) {
+            return d;
+        }
+        let k = mask.count_ones() as usize;
+        let row = k - 1;
+        let cols: Vec<usize> = (0..64).filter(|c| mask & (1 << c) != 0).collect();
+        let mut terms = Vec::with_capacity(k);
+        for (pos, &c) in cols.iter().enumerate() {
+            let sub = self.by_mask(graph, mask & !(1 << c));
+            let t = graph.mul(&[self.rows[row][c], sub]);
+            // Expansion along the last row of the k×k block: sign (−1)^(k−1+pos).
+            terms.push(if (row + pos) % 2 == 0 { t } else { graph.neg(t) });
+        }
+        let d = graph.add(&terms);
+        self.memo.insert(mask, d);
+        d
+    }
+
+    /// The generalised cross product of the leading `cols.len() − 1` rows over the columns
+    /// `cols`: component i is `(−1)^i · det(those rows, cols without cols[i])` (0-based i), the
+    /// vector spanning the null space of that block (§4).
+    pub fn cross(&mut self, graph: &mut Graph, cols: &[usize]) -> Vec<ExprId> {
+        (0..cols.len())
+            .map(|i| {
+                let rest: Vec<usize> =
+                    cols.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &c)| c).collect();
+                let m = self.minor(graph, &rest);
+                if i % 2 == 0 {
+                    m
+                } else {
+                    graph.neg(m)
+                }
+            })
+            .collect()
+    }
+}
+
+/// The determinant of a square matrix of expressions by memoised Laplace expansion.
+pub fn det(graph: &mut Graph, rows: &[Vec<ExprId>]) -> ExprId {
+    let n = rows.len();
+    let cols: Vec<usize> = (0..n).collect();
+    Minors::new(rows.to_vec()).minor(graph, &cols)
+}
+
+/// det A for a square matrix without division (Berkowitz 1984): the characteristic polynomial
+/// of A = [[a, R], [C, A₁]] is T(A)·p(A₁), T(A) being the lower-triangular Toeplitz matrix with
+/// first column (1, −a, −R C, −R A₁ C, −R A₁² C, …). O(n⁴) nodes.
+pub fn berkowitz_det(graph: &mut Graph, a: &[Vec<ExprId>]) -> ExprId {
+    let n = a.len();
+    if n == 0 {
+        return graph.int(1);
+    }
+    // p holds the coefficients of det(xI − M) for the trailing principal block M, highest first.
+    let last = a[n - 1][n - 1];
+    let mut p = vec![graph.int(1), graph.neg(last)];
+    for k in (0..n - 1).rev() {
+        let m = n - 1 - k; // size of the trailing block A₁
+        let row: Vec<ExprId> = (k + 1..n).map(|j| a[k][j]).collect();
+        let mut v: Vec<ExprId> = (k + 1..n).map(|i| a[i][k]).collect();
+        let mut column = vec![graph.int(1), graph.neg(a[k][k])];
+        for j in 0..m {
+            let dot: Vec<ExprId> = row.iter().zip(&v).map(|(&r, &c)| graph.mul(&[r, c])).collect();
+            let dot = graph.add(&dot);
+            column.push(graph.neg(dot));
+            if j + 1 < m {
+                v = (0..m)
+                    .map(|i| {
+                        let t: Vec<ExprId> =
+                            (0..m).map(|l| graph.mul(&[a[k + 1 + i][k + 1 + l], v[l]])).collect();
+                        graph.add(&t)
+                    })
+                    .collect();
+            }
+        }
+        // p ← T·p, T being (m+2)×(m+1) lower-triangular Toeplitz.
+        p = (0..m + 2)
+            .map(|i| {
+                let t: Vec<ExprId> =
+                    (0..=i.min(m)).map(|l| graph.mul(&[column[i - l], p[l]])).collect();
+                graph.add(&t)
+            })
+            .collect();
+    }
+    // det(xI − A) at x = 0 is (−1)ⁿ det A.
+    if n % 2 == 0 {
+        p[n]
+    } else {
+        graph.neg(p[n])
+    }
+}
+
+/// The product of two matrices of expressions (rows of `a` times columns of `b`).
+pub fn mat_mul(graph: &mut Graph, a: &[Vec<ExprId>], b: &[Vec<ExprId>]) -> Vec<Vec<ExprId>> {
+    let inner = b.len();
+    let cols = b.first().map_or(0, Vec::len);
+    a.iter()
+        .map(|row| {
+            (0..cols)
+                .map(|j| {
+                    let t: Vec<ExprId> =
+                        (0..inner).map(|k| graph.mul(&[row[k], b[k][j]])).collect();
+                    graph.add(&t)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The transpose of a matrix of expressions.
+pub fn transpose(a: &[Vec<ExprId>]) -> Vec<Vec<ExprId>> {
+    let cols = a.first().map_or(0, Vec::len);
+    (0..cols).map(|j| a.iter().map(|row| row[j]).collect()).collect()
+}
+
+/// The dot product of two vectors of expressions.
+pub fn dot(graph: &mut Graph, a: &[ExprId], b: &[ExprId]) -> ExprId {
+    let t: Vec<ExprId> = a.iter().zip(b).map(|(&x, &y)| graph.mul(&[x, y])).collect();
+    graph.add(&t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{Bindings, Tape};
+
+    fn symbolic_matrix(g: &mut Graph, n: usize, m: usize) -> Vec<Vec<ExprId>> {
+        (0..n).map(|i| (0..m).map(|j| g.symbol(&format!("a{i}_{j}"))).collect()).collect()
+    }
+
+    #[test]
+    fn laplace_and_berkowitz_agree_with_leibniz_for_3x3() {
+        let mut g = Graph::new();
+        let a = symbolic_matrix(&mut g, 3, 3);
+        // Leibniz by hand.
+        let t = |g: &mut Graph, i: [usize; 3], s: i64| {
+            let p = g.mul(&[a[0][i[0]], a[1][i[1]], a[2][i[2]]]);
+            g.scale_by(crate::number::Rational::int(s), p)
+        };
+        let terms = vec![
+            t(&mut g, [0, 1, 2], 1),
+            t(&mut g, [1, 2, 0], 1),
+            t(&mut g, [2, 0, 1], 1),
+            t(&mut g, [2, 1, 0], -1),
+            t(&mut g, [0, 2, 1], -1),
+            t(&mut g, [1, 0, 2], -1),
+        ];
+        let leibniz = g.add(&terms);
+        let l = det(&mut g, &a);
+        let b = berkowitz_det(&mut g, &a);
+        assert!(crate::simplify::equivalent(&mut g, l, leibniz).unwrap());
+        assert!(crate::simplify::equivalent(&mut g, b, leibniz).unwrap());
+    }
+
+    #[test]
+    fn cross_product_is_in_the_null_space() {
+        let mut g = Graph::new();
+        let a = symbolic_matrix(&mut g, 3, 4);
+        let mut minors = Minors::new(a.clone());
+        let n = minors.cross(&mut g, &[0, 1, 2, 3]);
+        let mut b = Bindings::new(&g);
+        for i in 0..3 {
+            for j in 0..4 {
+                let s = g.symbol_id(&format!("a{i}_{j}"));
+                b.set(s, ((i * 4 + j) as f64 * 0.77).sin() + 0.1);
+            }
+        }
+        for row in &a {
+            let d = dot(&mut g, row, &n);
+            let v = Tape::new(&g, &[d]).eval(&b)[0];
+            assert!(v.abs() < 1e-12, "A·n = {v}");
+        }
+        let nv = Tape::new(&g, &n).eval(&b);
+        assert!(nv.iter().any(|x| x.abs() > 1e-3), "n is not zero");
+    }
+}

@@ -1,0 +1,327 @@
+//! Objective functions g(q): named built-ins and user expressions.
+//!
+//! An objective is given as text: `sin_sq(2,3)` (Σ sin² of the listed joints; the paper's
+//! Example 4.3 is `sin_sq(2,3)`), `manipulability2` (det JJᵀ, built by Cauchy–Binet as the sum
+//! of the squared maximal minors of J, which for r = 1 is |n_J|²), `manipulability` (its square
+//! root, Yoshikawa's index), `joint_centering` (−Σ (qᵢ − midᵢ)², midpoints from the joint
+//! limits, 0 for a joint without limits), or any expression of the parser's syntax in the joint
+//! angles and the robot's parameters, where the built-in names may appear as terms
+//! (`manipulability2 - q1^2`). A `max:` or `min:` prefix states the sense; the derivation's
+//! constraint G = 0 holds at both kinds of extrema, so the sense only documents intent and
+//! chooses the sign of the gradient for the null-space law.
+
+use crate::expr::{ExprId, Graph};
+use crate::kinematics::TaskModel;
+use crate::matrix::Minors;
+use crate::parse::{self, ParseError, Resolution};
+
+/// Whether g is to be maximised or minimised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    /// Maximise g (the default).
+    Maximize,
+    /// Minimise g.
+    Minimize,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Kind {
+    SinSq(Vec<usize>),
+    Expression(String),
+}
+
+/// An objective as the user stated it, before it is built for a robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Objective {
+    source: String,
+    sense: Sense,
+    kind: Kind,
+}
+
+/// Why an objective could not be read or built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ObjectiveError {
+    /// The text is empty.
+    #[error("empty objective")]
+    Empty,
+    /// `sin_sq(...)` has a malformed joint list.
+    #[error("sin_sq expects a list of joint numbers such as sin_sq(2,3), got '{0}'")]
+    SinSqList(String),
+    /// A joint number or joint name beyond the robot's joints.
+    #[error("joint {joint} does not exist: the robot has {dof} joints (q1…q{dof})")]
+    NoSuchJoint {
+        /// The joint as written.
+        joint: String,
+        /// The robot's number of joints.
+        dof: usize,
+    },
+    /// The expression does not parse, or names something unknown; `rendered` shows the caret.
+    #[error("{error}\n{rendered}")]
+    Parse {
+        /// The parse error.
+        error: ParseError,
+        /// The error rendered under the objective text.
+        rendered: String,
+    },
+}
+
+/// The names the objective syntax reserves for built-ins.
+pub const BUILTIN_NAMES: [&str; 3] = ["manipulability2", "manipulability", "joint_centering"];
+
+impl Objective {
+    /// Reads an objective (see the module documentation for the syntax).
+    pub fn parse(text: &str) -> Result<Objective, ObjectiveError> {
+        let trimmed = text.trim();
+        let (sense, body) = if let Some(rest) = trimmed.strip_prefix("max:") {
+            (Sense::Maximize, rest.trim())
+        } else if let Some(rest) = trimmed.strip_prefix("min:") {
+            (Sense::Minimize, rest.trim())
+        } else {
+            (Sense::Maximize, trimmed)
+        };
+        if body.is_empty() {
+            return Err(ObjectiveError::Empty);
+        }
+        let kind = match body.strip_prefix("sin_sq") {
+            Some(rest) => {
+                let list = rest
+                    .trim()
+                    .strip_prefix('(')
+                    .and_then(|r| r.strip_suffix(')'))
+                    .ok_or_else(|| ObjectiveError::SinSqList(body.to_owned()))?;
+                let joints = list
+                    .split(',')
+                    .map(|j| j.trim().parse::<usize>().ok().filter(|&j| j >= 1))
+                    .collect::<Option<Vec<usize>>>()
+                    .ok_or_else(|| ObjectiveError::SinSqList(body.to_owned()))?;
+                Kind::SinSq(joints)
+            }
+            None => Kind::Expression(body.to_owned()),
+        };
+        Ok(Objective { source: trimmed.to_owned(), sense, kind })
+    }
+
+    /// The objective as written.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Maximise or minimise.
+    pub fn sense(&self) -> Sense {
+        self.sense
+    }
+
+    /// Builds g for a robot: returns `(g, display)`, where `display` is an equal expression in
+    /// the compact form a reader expects (`manipulability2` stays a sum of squared minors
+    /// instead of being expanded). `minors` is the table of J's minors, shared with the
+    /// derivation.
+    pub fn build(
+        &self,
+        graph: &mut Graph,
+        model: &TaskModel,
+        minors: &mut Minors,
+    ) -> Result<(ExprId, ExprId), ObjectiveError> {
+        let dof = model.dof();
+        match &self.kind {
+            Kind::SinSq(joints) => {
+                let mut terms = Vec::with_capacity(joints.len());
+                for &j in joints {
+                    if j > dof {
+                        return Err(ObjectiveError::NoSuchJoint { joint: j.to_string(), dof });
+                    }
+                    let q = graph.sym(model.joints[j - 1]);
+                    let s = graph.sin(q);
+                    terms.push(graph.pow(s, 2).unwrap_or(s));
+                }
+                let g = graph.add(&terms);
+                Ok((g, g))
+            }
+            Kind::Expression(text) => {
+                let g = build_expression(graph, model, minors, text, false)?;
+                let uses_builtin = BUILTIN_NAMES.iter().any(|b| text.contains(b));
+                let display = if uses_builtin {
+                    // The same expression with each minor in display form: Σ (n_J,i)², not
+                    // the expansion of the whole sum.
+                    build_expression(graph, model, minors, text, true)?
+                } else {
+                    display_or_self(graph, g)
+                };
+                Ok((g, display))
+            }
+        }
+    }
+}
+
+/// The display form of `e`, or `e` itself when its expansion is too large to be readable.
+fn display_or_self(graph: &mut Graph, e: ExprId) -> ExprId {
+    const READABLE_TERMS: usize = 5_000;
+    match crate::simplify::expanded_terms(graph, e, READABLE_TERMS) {
+        Ok(_) => crate::simplify::display(graph, e).unwrap_or(e),
+        Err(_) => e,
+    }
+}
+
+/// Builds an expression objective; with `pretty`, the built-ins are built from display forms.
+fn build_expression(
+    graph: &mut Graph,
+    model: &TaskModel,
+    minors: &mut Minors,
+    text: &str,
+    pretty: bool,
+) -> Result<ExprId, ObjectiveError> {
+    let dof = model.dof();
+    let params = model_parameters(graph, model);
+    let mut resolve = |graph: &mut Graph, name: &str| -> Resolution {
+        if let Some(id) = builtin(graph, model, minors, name, pretty) {
+            return Resolution::Expr(id);
+        }
+        if let Some(index) = joint_index(name) {
+            return if (1..=dof).contains(&index) {
+                Resolution::Expr(graph.sym(model.joints[index - 1]))
+            } else {
+                Resolution::Reject(format!(
+                    "joint {name} does not exist: the robot has {dof} joints (q1…q{dof})"
+                ))
+            };
+        }
+        if params.iter().any(|p| p == name) {
+            return Resolution::Symbol;
+        }
+        let known = if params.is_empty() {
+            String::new()
+        } else {
+            format!(", parameters {}", params.join(", "))
+        };
+        Resolution::Reject(format!(
+            "unknown name '{name}': use joints q1…q{dof}{known}, or {}",
+            BUILTIN_NAMES.join(", ")
+        ))
+    };
+    parse::parse_with(graph, text, &mut resolve).map_err(|error| {
+        let rendered = error.render(text);
+        ObjectiveError::Parse { error, rendered }
+    })
+}
+
+/// `qN` → N.
+fn joint_index(name: &str) -> Option<usize> {
+    name.strip_prefix('q')?.parse().ok()
+}
+
+/// The names of the free parameters of a model (symbols other than the joints and π).
+fn model_parameters(graph: &Graph, model: &TaskModel) -> Vec<String> {
+    let roots: Vec<ExprId> = model.jacobian.iter().flatten().copied().collect();
+    graph
+        .free_symbols(&roots)
+        .into_iter()
+        .filter(|s| !model.joints.contains(s) && *s != crate::expr::SymbolId::PI)
+        .map(|s| graph.symbol_name(s).to_owned())
+        .collect()
+}
+
+/// The expression of a named built-in, or `None` if `name` is not one.
+fn builtin(
+    graph: &mut Graph,
+    model: &TaskModel,
+    minors: &mut Minors,
+    name: &str,
+    pretty: bool,
+) -> Option<ExprId> {
+    match name {
+        "manipulability2" => Some(manipulability2(graph, model, minors, pretty)),
+        "manipulability" => {
+            let w2 = manipulability2(graph, model, minors, pretty);
+            Some(graph.sqrt(w2))
+        }
+        "joint_centering" => {
+            let terms: Vec<ExprId> = model
+                .joints
+                .iter()
+                .zip(&model.limits)
+                .map(|(&q, limits)| {
+                    let q = graph.sym(q);
+                    let mid = limits
+                        .and_then(|(lo, hi)| {
+                            crate::number::Rational::from_f64_decimal((lo + hi) / 2.0)
+                        })
+                        .unwrap_or(crate::number::Rational::ZERO);
+                    let mid = graph.constant(mid);
+                    let d = graph.sub(q, mid);
+                    graph.pow(d, 2).unwrap_or(d)
+                })
+                .collect();
+            let sum = graph.add(&terms);
+            Some(graph.neg(sum))
+        }
+        _ => None,
+    }
+}
+
+/// det JJᵀ by Cauchy–Binet: the sum of the squares of all maximal minors of J. For r = 1 the
+/// minors are the components of n_J up to sign, so this is |n_J|² (Example 4.1). With `pretty`
+/// each minor is in display form.
+pub fn manipulability2(
+    graph: &mut Graph,
+    model: &TaskModel,
+    minors: &mut Minors,
+    pretty: bool,
+) -> ExprId {
+    let (n, m) = (model.dof(), model.task_dim());
+    let terms: Vec<ExprId> = subsets(n, m)
+        .into_iter()
+        .map(|cols| {
+            let raw = minors.minor(graph, &cols);
+            let d = if pretty { display_or_self(graph, raw) } else { raw };
+            graph.pow(d, 2).unwrap_or(d)
+        })
+        .collect();
+    graph.add(&terms)
+}
+
+/// All k-element subsets of 0..n in lexicographic order.
+pub fn subsets(n: usize, k: usize) -> Vec<Vec<usize>> {
+    fn go(start: usize, n: usize, k: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if cur.len() == k {
+            out.push(cur.clone());
+            return;
+        }
+        for i in start..n {
+            if n - i < k - cur.len() {
+                break;
+            }
+            cur.push(i);
+            go(i + 1, n, k, cur, out);
+            cur.pop();
+        }
+    }
+    let mut out = Vec::new();
+    go(0, n, k, &mut Vec::with_capacity(k), &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_builtins_and_senses() {
+        let o = Objective::parse("sin_sq(2, 3)").unwrap();
+        assert_eq!(o.kind, Kind::SinSq(vec![2, 3]));
+        assert_eq!(o.sense(), Sense::Maximize);
+        let o = Objective::parse("min: q1^2").unwrap();
+        assert_eq!(o.sense(), Sense::Minimize);
+        assert_eq!(o.kind, Kind::Expression("q1^2".into()));
+        assert_eq!(Objective::parse("  "), Err(ObjectiveError::Empty));
+        assert!(matches!(Objective::parse("sin_sq(2,x)"), Err(ObjectiveError::SinSqList(_))));
+        assert!(matches!(Objective::parse("sin_sq(0)"), Err(ObjectiveError::SinSqList(_))));
+    }
+
+    #[test]
+    fn subsets_are_complete_and_ordered() {
+        let s = subsets(4, 2);
+        assert_eq!(s, vec![vec![0, 1], vec![0, 2], vec![0, 3], vec![1, 2], vec![1, 3], vec![2, 3]]);
+        assert_eq!(subsets(7, 6).len(), 7);
+        assert_eq!(subsets(3, 0), vec![Vec::<usize>::new()]);
+    }
+}

@@ -1,0 +1,272 @@
+//! Closed forms of a derivation for people and programs (`kinsym derive`).
+//!
+//! Every quantity is brought to display form (angle sums contracted, common factors out) within
+//! a term budget; a quantity whose expansion exceeds the budget is shown as a let-form listing
+//! of its DAG instead, so a 7-joint derivation prints in bounded time and space. Text and LaTeX
+//! are for reading and snapshots; JSON carries plain (parseable) strings for tools.
+
+use serde_json::{json, Value};
+
+use crate::derivation::{Derivation, NullSpace};
+use crate::expr::{ExprId, Graph};
+use crate::print;
+use crate::simplify;
+
+/// Output formats of `kinsym derive`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Unicode text.
+    Text,
+    /// LaTeX (an `align*` block).
+    Latex,
+    /// JSON with plain-text expressions.
+    Json,
+}
+
+/// Expansions larger than this many terms are shown as a listing instead of a closed form.
+pub const DISPLAY_TERM_BUDGET: usize = 2_000;
+
+/// One named quantity.
+struct Row {
+    name: String,
+    latex_name: String,
+    value: Shown,
+}
+
+enum Shown {
+    Closed(ExprId),
+    /// Too large to expand: the DAG's size.
+    Large(usize),
+}
+
+fn shown(graph: &mut Graph, e: ExprId) -> Shown {
+    match simplify::expanded_terms(graph, e, DISPLAY_TERM_BUDGET) {
+        Ok(_) => match simplify::display(graph, e) {
+            Ok(d) => Shown::Closed(d),
+            Err(_) => Shown::Large(graph.dag_size(&[e])),
+        },
+        Err(_) => Shown::Large(graph.dag_size(&[e])),
+    }
+}
+
+/// A section: a heading (with the paper reference) and its rows.
+struct Section {
+    title: &'static str,
+    rows: Vec<Row>,
+}
+
+fn subscript(i: usize) -> String {
+    i.to_string()
+        .chars()
+        .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
+        .collect()
+}
+
+fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
+    let model = &d.model;
+    let mut out = Vec::new();
+    let row = |graph: &mut Graph, name: String, latex_name: String, e: ExprId| Row {
+        name,
+        latex_name,
+        value: shown(graph, e),
+    };
+    if let Some(f) = &model.f {
+        let rows = f
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| {
+                row(graph, format!("f{}", subscript(i + 1)), format!("f_{{{}}}", i + 1), e)
+            })
+            .collect();
+        out.push(Section { title: "forward kinematics x = f(q)", rows });
+    }
+    let mut rows = Vec::new();
+    for (i, jrow) in model.jacobian.iter().enumerate() {
+        for (j, &e) in jrow.iter().enumerate() {
+            rows.push(row(
+                graph,
+                format!("J{}{}", subscript(i + 1), subscript(j + 1)),
+                format!("J_{{{}{}}}", i + 1, j + 1),
+                e,
+            ));
+        }
+    }
+    out.push(Section { title: "task Jacobian J (m×n)", rows });
+    match &d.null_space {
+        NullSpace::Vector(v) => {
+            let rows = v
+                .iter()
+                .enumerate()
+                .map(|(i, &e)| {
+                    row(graph, format!("n_J{}", subscript(i + 1)), format!("n_{{J,{}}}", i + 1), e)
+                })
+                .collect();
+            out.push(Section {
+                title: "null-space vector n_J = J₁ ∧ … ∧ J_m, component i = (−1)^(i+1) det(J without column i) (§4)",
+                rows,
+            });
+        }
+        NullSpace::Basis(z) => {
+            let mut rows = Vec::new();
+            for (k, col) in z.iter().enumerate() {
+                for (i, &e) in col.iter().enumerate() {
+                    rows.push(row(
+                        graph,
+                        format!("Z{}{}", subscript(i + 1), subscript(k + 1)),
+                        format!("Z_{{{}{}}}", i + 1, k + 1),
+                        e,
+                    ));
+                }
+            }
+            out.push(Section {
+                title: "null-space basis Z (n×r): column k = cross product of the columns 1…m, m+k of J",
+                rows,
+            });
+        }
+    }
+    let g_row = Row { name: "g".into(), latex_name: "g".into(), value: Shown::Closed(d.g_display) };
+    out.push(Section { title: "objective g", rows: vec![g_row] });
+    let rows = d
+        .grad_g
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| {
+            row(
+                graph,
+                format!("∂g/∂q{}", i + 1),
+                format!("\\partial g/\\partial q_{{{}}}", i + 1),
+                e,
+            )
+        })
+        .collect();
+    out.push(Section { title: "gradient ∇g", rows });
+    let r = d.extension.constraint.len();
+    let name = |k: usize| if r == 1 { "G".to_string() } else { format!("G{}", subscript(k + 1)) };
+    let latex = |k: usize| if r == 1 { "G".to_string() } else { format!("G_{{{}}}", k + 1) };
+    let rows = d
+        .extension
+        .constraint
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| row(graph, name(k), latex(k), e))
+        .collect();
+    out.push(Section {
+        title: "constraint G = ∇g · n_J (Prop. 4.1; not halved), G = Zᵀ∇g for r > 1",
+        rows,
+    });
+    let mut rows = Vec::new();
+    for (k, grad) in d.extension.constraint_grad.iter().enumerate() {
+        for (j, &e) in grad.iter().enumerate() {
+            rows.push(row(
+                graph,
+                format!("∂{}/∂q{}", name(k), j + 1),
+                format!("\\partial {}/\\partial q_{{{}}}", latex(k), j + 1),
+                e,
+            ));
+        }
+    }
+    out.push(Section {
+        title: "∂G/∂q: the last rows of the extended Jacobian J_e = [J; ∂G/∂q] (4.3)",
+        rows,
+    });
+    let det_title = if r == 1 {
+        "det J_e = (−1)^(n+1) ∂G/∂q · n_J: zero at algorithmic and kinematic singularities (Prop. 4.2)"
+    } else {
+        "det J_e: zero at algorithmic and kinematic singularities"
+    };
+    let det_row = row(graph, "det J_e".into(), "\\det J_e".into(), d.extension.det);
+    out.push(Section { title: det_title, rows: vec![det_row] });
+    let jjt_row = row(graph, "det JJᵀ".into(), "\\det JJ^T".into(), d.det_jjt);
+    out.push(Section {
+        title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities",
+        rows: vec![jjt_row],
+    });
+    out
+}
+
+/// The derivation in the requested format.
+pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format) -> String {
+    let secs = sections(graph, d);
+    let model = &d.model;
+    let sense = match d.objective.sense() {
+        crate::objective::Sense::Maximize => "maximise",
+        crate::objective::Sense::Minimize => "minimise",
+    };
+    match format {
+        Format::Text => {
+            let mut s = format!(
+                "robot {robot}: n = {} joints, task {} (m = {}), redundancy r = {}\nobjective {} ({sense})\n",
+                model.dof(),
+                model.task.name(),
+                model.task_dim(),
+                d.redundancy(),
+                d.objective.source()
+            );
+            for sec in &secs {
+                s.push_str(&format!("\n{}\n", sec.title));
+                for row in &sec.rows {
+                    let value = match row.value {
+                        Shown::Closed(e) => print::unicode(graph, e),
+                        Shown::Large(size) => {
+                            format!("(expansion exceeds {DISPLAY_TERM_BUDGET} terms; DAG of {size} nodes, see `kinsym emit`)")
+                        }
+                    };
+                    s.push_str(&format!("  {} = {}\n", row.name, value));
+                }
+            }
+            s
+        }
+        Format::Latex => {
+            let mut s = format!(
+                "% robot {robot}, task {}, objective {} ({sense})\n\\begin{{align*}}\n",
+                model.task.name(),
+                d.objective.source()
+            );
+            for sec in &secs {
+                s.push_str(&format!("% {}\n", sec.title));
+                for row in &sec.rows {
+                    let value = match row.value {
+                        Shown::Closed(e) => print::latex(graph, e),
+                        Shown::Large(size) => format!("\\text{{(DAG of {size} nodes)}}"),
+                    };
+                    s.push_str(&format!("{} &= {} \\\\\n", row.latex_name, value));
+                }
+            }
+            s.push_str("\\end{align*}\n");
+            s
+        }
+        Format::Json => {
+            let mut obj = serde_json::Map::new();
+            obj.insert("robot".into(), json!(robot));
+            obj.insert("task".into(), json!(model.task.name()));
+            obj.insert("n".into(), json!(model.dof()));
+            obj.insert("m".into(), json!(model.task_dim()));
+            obj.insert("r".into(), json!(d.redundancy()));
+            obj.insert("objective".into(), json!(d.objective.source()));
+            obj.insert("sense".into(), json!(sense));
+            let mut quantities = Vec::new();
+            for sec in &secs {
+                for row in &sec.rows {
+                    // A large DAG printed as a tree could be exponentially long: give its size.
+                    quantities.push(match row.value {
+                        Shown::Closed(e) => json!({
+                            "name": row.name,
+                            "section": sec.title,
+                            "expr": print::plain(graph, e),
+                        }),
+                        Shown::Large(size) => json!({
+                            "name": row.name,
+                            "section": sec.title,
+                            "expr": Value::Null,
+                            "dag_nodes": size,
+                        }),
+                    });
+                }
+            }
+            obj.insert("quantities".into(), Value::Array(quantities));
+            let mut text = serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default();
+            text.push('\n');
+            text
+        }
+    }
+}
