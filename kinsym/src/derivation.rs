@@ -135,6 +135,8 @@ pub struct Derivation {
     pub null_space: NullSpace,
     /// det JJᵀ by Cauchy–Binet (Σ of squared maximal minors): zero at kinematic singularities.
     pub det_jjt: ExprId,
+    /// det JJᵀ with each minor in display form (|n_J|² as a sum of squares for r = 1).
+    pub det_jjt_display: ExprId,
     /// G, ∂G/∂q, J_e and det J_e.
     pub extension: Extension,
 }
@@ -176,8 +178,19 @@ impl Derivation {
         let constraint: Vec<ExprId> =
             null_space.columns().iter().map(|z| matrix::dot(graph, &grad_g, z)).collect();
         let det_jjt = objective::manipulability2(graph, &model, &mut minors, false);
+        let det_jjt_display = objective::manipulability2(graph, &model, &mut minors, true);
         let extension = Extension::new(graph, &model, constraint);
-        Ok(Derivation { model, objective, g, g_display, grad_g, null_space, det_jjt, extension })
+        Ok(Derivation {
+            model,
+            objective,
+            g,
+            g_display,
+            grad_g,
+            null_space,
+            det_jjt,
+            det_jjt_display,
+            extension,
+        })
     }
 
     /// The degree of redundancy r.

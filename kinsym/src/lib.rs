@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 #![doc = include_str!("../../README.md")]
 
+pub mod cse;
 pub mod derivation;
 pub mod diff;
 pub mod eval;

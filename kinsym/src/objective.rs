@@ -156,10 +156,7 @@ impl Objective {
 /// The display form of `e`, or `e` itself when its expansion is too large to be readable.
 fn display_or_self(graph: &mut Graph, e: ExprId) -> ExprId {
     const READABLE_TERMS: usize = 5_000;
-    match crate::simplify::expanded_terms(graph, e, READABLE_TERMS) {
-        Ok(_) => crate::simplify::display(graph, e).unwrap_or(e),
-        Err(_) => e,
-    }
+    crate::simplify::display_with_limit(graph, e, READABLE_TERMS).unwrap_or(e)
 }
 
 /// Builds an expression objective; with `pretty`, the built-ins are built from display forms.

@@ -40,11 +40,8 @@ enum Shown {
 }
 
 fn shown(graph: &mut Graph, e: ExprId) -> Shown {
-    match simplify::expanded_terms(graph, e, DISPLAY_TERM_BUDGET) {
-        Ok(_) => match simplify::display(graph, e) {
-            Ok(d) => Shown::Closed(d),
-            Err(_) => Shown::Large(graph.dag_size(&[e])),
-        },
+    match simplify::display_with_limit(graph, e, DISPLAY_TERM_BUDGET) {
+        Ok(d) => Shown::Closed(d),
         Err(_) => Shown::Large(graph.dag_size(&[e])),
     }
 }
@@ -176,7 +173,11 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
     };
     let det_row = row(graph, "det J_e".into(), "\\det J_e".into(), d.extension.det);
     out.push(Section { title: det_title, rows: vec![det_row] });
-    let jjt_row = row(graph, "det JJᵀ".into(), "\\det JJ^T".into(), d.det_jjt);
+    let jjt_row = Row {
+        name: "det JJᵀ".into(),
+        latex_name: "\\det JJ^T".into(),
+        value: Shown::Closed(d.det_jjt_display),
+    };
     out.push(Section {
         title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities",
         rows: vec![jjt_row],

@@ -1,4 +1,206 @@
-//! The `kinsym` command-line tool.
-fn main() {
-    println!("kinsym {}", env!("CARGO_PKG_VERSION"));
+//! The `kinsym` command-line tool: derive, evaluate and (later) analyse, simulate and emit
+//! extended-Jacobian solvers for redundant arms.
+//!
+//! Each subcommand loads a robot (a preset name, a `.toml` spec or a `.urdf` file), builds the
+//! derivation for an objective and prints one view of it. Errors are one readable line (plus a
+//! caret line for objective syntax) and a non-zero exit status; nothing here panics on input.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use kinsym::derivation::Derivation;
+use kinsym::evaluation::Evaluator;
+use kinsym::kinematics::{Chain, Task};
+use kinsym::objective::Objective;
+use kinsym::show;
+use kinsym::Graph;
+
+/// kinsym: extended-Jacobian inverse kinematics for redundant arms, derived symbolically.
+#[derive(Parser)]
+#[command(name = "kinsym", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print every quantity of the derivation (f, J, n_J or Z, g, ∇g, G, ∂G/∂q, det J_e) in
+    /// closed form.
+    Derive {
+        #[command(flatten)]
+        problem: Problem,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = DeriveFormat::Text)]
+        format: DeriveFormat,
+    },
+    /// Evaluate every quantity at a configuration, and q̇ for each law.
+    Eval {
+        #[command(flatten)]
+        problem: Problem,
+        /// Joint values q1,q2,… (radians or metres).
+        #[arg(long, value_name = "Q1,Q2,…", allow_hyphen_values = true)]
+        at: String,
+        /// Task velocity ẋ (for the pose task the twist vx,vy,vz,ωx,ωy,ωz); default zero.
+        #[arg(long, value_name = "X1,X2,…", allow_hyphen_values = true)]
+        xdot: Option<String>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = EvalFormat::Json)]
+        format: EvalFormat,
+    },
+}
+
+/// What every subcommand needs: a robot, a task and an objective.
+#[derive(Args)]
+struct Problem {
+    /// A preset (planar3r, planar:1,0.8,0.5, planar4r, wrist4, puma7, iiwa7), a .toml spec or a
+    /// .urdf file.
+    #[arg(long)]
+    robot: String,
+    /// The objective g: sin_sq(2,3), manipulability2, manipulability, joint_centering, or an
+    /// expression in q1…qn; optionally prefixed max: or min:.
+    #[arg(long, allow_hyphen_values = true)]
+    objective: String,
+    /// The task (default: the robot's own; pose for URDF).
+    #[arg(long, value_parser = parse_task)]
+    task: Option<Task>,
+    /// URDF base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF tip link.
+    #[arg(long)]
+    tip: Option<String>,
+    /// Values of symbolic robot parameters for evaluation, e.g. r1=1,r2=0.8.
+    #[arg(long, value_name = "NAME=VALUE,…")]
+    param: Option<String>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DeriveFormat {
+    Text,
+    Latex,
+    Json,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum EvalFormat {
+    Json,
+    Text,
+}
+
+fn parse_task(text: &str) -> Result<Task, String> {
+    Task::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = Task::ALL.iter().map(|t| t.name()).collect();
+        format!("unknown task '{text}'; known tasks: {}", names.join(", "))
+    })
+}
+
+fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|s| {
+            let s = s.trim();
+            let v: f64 = s.parse().with_context(|| format!("{what}: '{s}' is not a number"))?;
+            if !v.is_finite() {
+                bail!("{what}: '{s}' is not finite");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+fn parse_params(text: Option<&str>) -> Result<Vec<(String, f64)>> {
+    let Some(text) = text else { return Ok(Vec::new()) };
+    text.split(',')
+        .map(|pair| {
+            let (name, value) = pair
+                .split_once('=')
+                .with_context(|| format!("--param: expected NAME=VALUE, got '{pair}'"))?;
+            let v: f64 = value
+                .trim()
+                .parse()
+                .with_context(|| format!("--param: '{}' is not a number", value.trim()))?;
+            Ok((name.trim().to_owned(), v))
+        })
+        .collect()
+}
+
+/// Loads the robot and derives everything for the objective.
+fn derive(graph: &mut Graph, p: &Problem) -> Result<Derivation> {
+    let (chain, default_task) = Chain::load(graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
+    let task = p.task.unwrap_or(default_task);
+    let model = chain.model(graph, task)?;
+    let objective = Objective::parse(&p.objective)?;
+    Ok(Derivation::new(graph, model, objective)?)
+}
+
+fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
+    let mut graph = Graph::new();
+    match cli.command {
+        Command::Derive { problem, format } => {
+            let d = derive(&mut graph, &problem)?;
+            let format = match format {
+                DeriveFormat::Text => show::Format::Text,
+                DeriveFormat::Latex => show::Format::Latex,
+                DeriveFormat::Json => show::Format::Json,
+            };
+            out.write_all(show::derivation(&mut graph, &d, &problem.robot, format).as_bytes())?;
+        }
+        Command::Eval { problem, at, xdot, format } => {
+            let d = derive(&mut graph, &problem)?;
+            let params = parse_params(problem.param.as_deref())?;
+            let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+            let evaluator = Evaluator::new(&graph, &d, &params)
+                .context("the robot has symbolic parameters: give their values with --param")?;
+            let q = parse_list(&at, "--at")?;
+            if q.len() != evaluator.dof() {
+                bail!("--at: the robot has {} joints, got {} values", evaluator.dof(), q.len());
+            }
+            let xdot = match xdot {
+                Some(text) => parse_list(&text, "--xdot")?,
+                None => vec![0.0; evaluator.task_dim()],
+            };
+            if xdot.len() != evaluator.task_dim() {
+                bail!(
+                    "--xdot: the task has {} coordinates, got {} values",
+                    evaluator.task_dim(),
+                    xdot.len()
+                );
+            }
+            let e = evaluator.at(&q, &xdot)?;
+            let json = e.to_json();
+            let text = match format {
+                EvalFormat::Json => serde_json::to_string_pretty(&json)?,
+                EvalFormat::Text => json
+                    .as_object()
+                    .map(|o| {
+                        o.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join("\n")
+                    })
+                    .unwrap_or_default(),
+            };
+            writeln!(out, "{text}")?;
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    match run(cli, &mut lock) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            // A closed pipe (`kinsym derive … | head`) is not an error worth reporting.
+            if err
+                .downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+            {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
 }

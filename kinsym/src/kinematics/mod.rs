@@ -5,6 +5,40 @@
 //! (standard or modified), a TOML spec, a URDF file or a named preset. [`Chain::model`] turns a
 //! chain and a [`Task`] into a [`TaskModel`]: the symbolic forward kinematics and the task
 //! Jacobian as expressions of one [`crate::Graph`], with joint angles named `q1 … qn`.
+//!
+//! Submodules, lowest first: `transform` (symbolic rigid transforms and their product),
+//! `param` (exact numbers from floats and text), `chain` (the chain and its builder), `dh`,
+//! `urdf`, `spec` (TOML), `presets`, and `model` (forward kinematics and Jacobians). Nothing
+//! here reads files except [`Chain::load`].
+//!
+//! # Example
+//! ```
+//! use kinsym::{kinematics::Chain, print, simplify, Graph};
+//! let mut g = Graph::new();
+//! let (chain, task) = Chain::preset(&mut g, "planar3r").unwrap();
+//! let model = chain.model(&mut g, task).unwrap();
+//! let x = model.f.as_ref().unwrap()[0];
+//! assert_eq!(print::unicode(&g, x), "cos q1 + cos(q1+q2) + cos(q1+q2+q3)");
+//! assert_eq!(model.redundancy(), 1);
+//! ```
+
+mod chain;
+mod dh;
+mod error;
+mod model;
+mod param;
+mod presets;
+mod spec;
+#[cfg(test)]
+mod testkit;
+mod transform;
+mod urdf;
+
+pub use chain::{Chain, Element, Joint};
+pub use dh::{DhConvention, DhRow};
+pub use error::KinematicsError;
+pub use presets::PRESET_NAMES;
+pub use transform::{sin_cos, Transform, Vec3};
 
 use crate::expr::{ExprId, SymbolId};
 

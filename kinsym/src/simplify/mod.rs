@@ -80,7 +80,17 @@ pub fn expanded_terms(
 
 /// A readable expression equal to `e`: angle sums contracted, common factors pulled out.
 pub fn display(graph: &mut Graph, e: ExprId) -> Result<ExprId, SimplifyError> {
-    let s = simplify(graph, e)?;
+    display_with_limit(graph, e, DEFAULT_TERM_LIMIT)
+}
+
+/// [`display`] with a bound on the expansion: beyond `term_limit` terms the expression is too
+/// long to read anyway, and [`SimplifyError::TooLarge`] comes back quickly.
+pub fn display_with_limit(
+    graph: &mut Graph,
+    e: ExprId,
+    term_limit: usize,
+) -> Result<ExprId, SimplifyError> {
+    let s = simplify_with_limit(graph, e, term_limit)?;
     Ok(trig::tidy(graph, s))
 }
 

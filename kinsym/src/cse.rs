@@ -1,0 +1,611 @@
+//! From expressions to a straight-line program: the input of code generation.
+//!
+//! The hash-consed DAG already shares structurally equal subexpressions; lowering keeps that
+//! sharing (every node becomes at most one instruction) and adds what a fast kernel needs:
+//! - one `sin_cos` per joint angle, and sines and cosines of angle sums and multiples computed
+//!   from them by the addition formulas (memoised per angle, so `sin(q1+q2)` is built once and
+//!   reused by `sin(q1+q2+q3)`);
+//! - constants folded, including functions of constants and `sin`/`cos` of constant offsets;
+//! - `a + (−1)·b` as a subtraction and `(−1)·a` as a negation, `x²` as a product, negative
+//!   powers as one division;
+//! - an op counter ([`OpCount`]) that reports the program's cost.
+//!
+//! The program is in SSA form: instruction i defines slot i (a `sin_cos` defines its sine; the
+//! next slot is its cosine). Outputs name slots or constants.
+
+use rustc_hash::FxHashMap;
+
+use crate::expr::{ExprId, Func, Graph, Node, SymbolId};
+use crate::number::Rational;
+
+/// An operand: a slot of the program or a constant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Operand {
+    /// The value defined by instruction `i`.
+    Slot(u32),
+    /// A constant.
+    Const(f64),
+}
+
+/// One instruction; instruction `i` defines slot `i`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Instr {
+    /// Element `index` of input array `array`.
+    Input {
+        /// Which input array.
+        array: usize,
+        /// The element.
+        index: usize,
+    },
+    /// `sin` of the operand; the following instruction is always the matching [`Instr::Cos`].
+    SinCos(Operand),
+    /// The cosine half of the preceding `SinCos`.
+    Cos,
+    /// `a + b`.
+    Add(Operand, Operand),
+    /// `a − b`.
+    Sub(Operand, Operand),
+    /// `a · b`.
+    Mul(Operand, Operand),
+    /// `a / b`.
+    Div(Operand, Operand),
+    /// `−a`.
+    Neg(Operand),
+    /// Another elementary function.
+    Func(Func, Operand),
+}
+
+/// A named input array, such as `q` (n entries) or `xdot` (m entries).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Input {
+    /// The Rust name of the array.
+    pub name: String,
+    /// The symbols of its entries, in order.
+    pub symbols: Vec<SymbolId>,
+}
+
+/// A straight-line program computing named outputs from input arrays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    /// The input arrays.
+    pub inputs: Vec<Input>,
+    /// The instructions; instruction i defines slot i.
+    pub instrs: Vec<Instr>,
+    /// The outputs, in order.
+    pub outputs: Vec<Operand>,
+}
+
+/// The cost of a program.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCount {
+    /// Additions and subtractions.
+    pub adds: usize,
+    /// Multiplications.
+    pub muls: usize,
+    /// Divisions.
+    pub divs: usize,
+    /// Negations.
+    pub negs: usize,
+    /// `sin_cos` calls.
+    pub sin_cos: usize,
+    /// Square roots and other elementary functions.
+    pub funcs: usize,
+}
+
+impl OpCount {
+    /// Arithmetic operations (adds, muls, divs, negations).
+    pub fn arithmetic(&self) -> usize {
+        self.adds + self.muls + self.divs + self.negs
+    }
+}
+
+impl std::fmt::Display for OpCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} sin_cos, {} add/sub, {} mul, {} div, {} neg, {} other functions ({} arithmetic ops)",
+            self.sin_cos,
+            self.adds,
+            self.muls,
+            self.divs,
+            self.negs,
+            self.funcs,
+            self.arithmetic()
+        )
+    }
+}
+
+impl Program {
+    /// Counts the operations.
+    pub fn op_count(&self) -> OpCount {
+        let mut c = OpCount::default();
+        for i in &self.instrs {
+            match i {
+                Instr::Input { .. } | Instr::Cos => {}
+                Instr::SinCos(_) => c.sin_cos += 1,
+                Instr::Add(..) | Instr::Sub(..) => c.adds += 1,
+                Instr::Mul(..) => c.muls += 1,
+                Instr::Div(..) => c.divs += 1,
+                Instr::Neg(_) => c.negs += 1,
+                Instr::Func(..) => c.funcs += 1,
+            }
+        }
+        c
+    }
+
+    /// Runs the program (the reference for generated code in tests).
+    pub fn run(&self, inputs: &[&[f64]]) -> Vec<f64> {
+        let mut slots: Vec<f64> = Vec::with_capacity(self.instrs.len());
+        let get = |slots: &[f64], o: Operand| match o {
+            Operand::Slot(s) => slots[s as usize],
+            Operand::Const(c) => c,
+        };
+        for instr in &self.instrs {
+            let v = match *instr {
+                Instr::Input { array, index } => inputs[array][index],
+                Instr::SinCos(a) => get(&slots, a).sin(),
+                Instr::Cos => match self.instrs[slots.len() - 1] {
+                    Instr::SinCos(a) => get(&slots, a).cos(),
+                    _ => f64::NAN,
+                },
+                Instr::Add(a, b) => get(&slots, a) + get(&slots, b),
+                Instr::Sub(a, b) => get(&slots, a) - get(&slots, b),
+                Instr::Mul(a, b) => get(&slots, a) * get(&slots, b),
+                Instr::Div(a, b) => get(&slots, a) / get(&slots, b),
+                Instr::Neg(a) => -get(&slots, a),
+                Instr::Func(f, a) => f.apply(get(&slots, a)),
+            };
+            slots.push(v);
+        }
+        self.outputs.iter().map(|&o| get(&slots, o)).collect()
+    }
+
+    /// How many times each slot is read (by instructions and outputs).
+    pub fn uses(&self) -> Vec<usize> {
+        let mut uses = vec![0; self.instrs.len()];
+        let mut mark = |o: &Operand| {
+            if let Operand::Slot(s) = o {
+                uses[*s as usize] += 1;
+            }
+        };
+        for i in &self.instrs {
+            match i {
+                Instr::Input { .. } | Instr::Cos => {}
+                Instr::SinCos(a) | Instr::Neg(a) | Instr::Func(_, a) => mark(a),
+                Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => {
+                    mark(a);
+                    mark(b);
+                }
+            }
+        }
+        for o in &self.outputs {
+            mark(o);
+        }
+        uses
+    }
+}
+
+/// An angle as an integer combination of input symbols plus a constant offset.
+type Angle = (Vec<(SymbolId, i64)>, Rational);
+
+/// Lowering state.
+struct Lower<'g> {
+    graph: &'g Graph,
+    program: Program,
+    input_of: FxHashMap<SymbolId, (usize, usize)>,
+    value: FxHashMap<ExprId, Operand>,
+    /// The lowered value of each input symbol.
+    symbol_value: FxHashMap<SymbolId, Operand>,
+    /// (sin, cos) of angles built so far.
+    trig: FxHashMap<Vec<(SymbolId, i64)>, (Operand, Operand)>,
+    /// Memo of binary instructions, so the addition formulas share their products.
+    memo: FxHashMap<(u8, OperandKey, OperandKey), Operand>,
+}
+
+/// A hashable operand (constants by bit pattern).
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum OperandKey {
+    Slot(u32),
+    Const(u64),
+}
+
+fn key(o: Operand) -> OperandKey {
+    match o {
+        Operand::Slot(s) => OperandKey::Slot(s),
+        Operand::Const(c) => OperandKey::Const(c.to_bits()),
+    }
+}
+
+/// Lowers `outputs` of `graph` to a program reading the given input arrays (name and symbols).
+/// Every symbol the outputs use must be an input entry or `pi`.
+pub fn lower(graph: &Graph, inputs: Vec<Input>, outputs: &[ExprId]) -> Result<Program, LowerError> {
+    let mut lw = Lower {
+        graph,
+        program: Program { inputs: inputs.clone(), instrs: Vec::new(), outputs: Vec::new() },
+        input_of: FxHashMap::default(),
+        value: FxHashMap::default(),
+        symbol_value: FxHashMap::default(),
+        trig: FxHashMap::default(),
+        memo: FxHashMap::default(),
+    };
+    for (a, input) in inputs.iter().enumerate() {
+        for (i, &s) in input.symbols.iter().enumerate() {
+            lw.input_of.insert(s, (a, i));
+        }
+    }
+    for id in graph.reachable(outputs) {
+        let v = lw.node(id)?;
+        lw.value.insert(id, v);
+    }
+    lw.program.outputs = outputs.iter().map(|o| lw.value[o]).collect();
+    Ok(eliminate_dead_code(lw.program))
+}
+
+/// Drops instructions no output depends on (such as the sum `q1 + q2` whose sine was built by
+/// the addition formulas) and renumbers the slots.
+fn eliminate_dead_code(p: Program) -> Program {
+    let n = p.instrs.len();
+    let mut live = vec![false; n];
+    let mark = |o: &Operand, live: &mut Vec<bool>| {
+        if let Operand::Slot(s) = o {
+            live[*s as usize] = true;
+        }
+    };
+    for o in &p.outputs {
+        mark(o, &mut live);
+    }
+    for i in (0..n).rev() {
+        if !live[i] {
+            continue;
+        }
+        match &p.instrs[i] {
+            Instr::Input { .. } => {}
+            // The cosine half keeps its sin_cos alive.
+            Instr::Cos => live[i - 1] = true,
+            Instr::SinCos(a) | Instr::Neg(a) | Instr::Func(_, a) => mark(a, &mut live),
+            Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => {
+                mark(a, &mut live);
+                mark(b, &mut live);
+            }
+        }
+    }
+    // A live sin_cos keeps its cosine slot (the pair is emitted together).
+    for i in 0..n {
+        if live[i] && matches!(p.instrs[i], Instr::SinCos(_)) {
+            live[i + 1] = true;
+        }
+    }
+    let mut new_index = vec![u32::MAX; n];
+    let mut instrs = Vec::with_capacity(n);
+    let remap = |o: Operand, new_index: &[u32]| match o {
+        Operand::Slot(s) => Operand::Slot(new_index[s as usize]),
+        c => c,
+    };
+    for (i, instr) in p.instrs.into_iter().enumerate() {
+        if !live[i] {
+            continue;
+        }
+        new_index[i] = instrs.len() as u32;
+        instrs.push(match instr {
+            Instr::SinCos(a) => Instr::SinCos(remap(a, &new_index)),
+            Instr::Neg(a) => Instr::Neg(remap(a, &new_index)),
+            Instr::Func(f, a) => Instr::Func(f, remap(a, &new_index)),
+            Instr::Add(a, b) => Instr::Add(remap(a, &new_index), remap(b, &new_index)),
+            Instr::Sub(a, b) => Instr::Sub(remap(a, &new_index), remap(b, &new_index)),
+            Instr::Mul(a, b) => Instr::Mul(remap(a, &new_index), remap(b, &new_index)),
+            Instr::Div(a, b) => Instr::Div(remap(a, &new_index), remap(b, &new_index)),
+            other => other,
+        });
+    }
+    let outputs = p.outputs.into_iter().map(|o| remap(o, &new_index)).collect();
+    Program { inputs: p.inputs, instrs, outputs }
+}
+
+/// Why an expression could not be lowered.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LowerError {
+    /// A symbol is neither an input nor π (a symbolic parameter without a value).
+    #[error("symbol '{0}' has no value: give the robot numeric parameters before generating code")]
+    FreeSymbol(String),
+}
+
+impl Lower<'_> {
+    fn push(&mut self, i: Instr) -> Operand {
+        self.program.instrs.push(i);
+        Operand::Slot((self.program.instrs.len() - 1) as u32)
+    }
+
+    /// A binary operation with constant folding, identities and memoisation.
+    fn bin(&mut self, op: u8, a: Operand, b: Operand) -> Operand {
+        use Operand::Const as C;
+        match (op, a, b) {
+            (b'+', C(x), C(y)) => return C(x + y),
+            (b'-', C(x), C(y)) => return C(x - y),
+            (b'*', C(x), C(y)) => return C(x * y),
+            (b'/', C(x), C(y)) => return C(x / y),
+            (b'+', C(z), o) | (b'+', o, C(z)) if z == 0.0 => return o,
+            (b'-', o, C(0.0)) => return o,
+            (b'-', C(0.0), o) => return self.neg(o),
+            (b'*', C(z), _) | (b'*', _, C(z)) if z == 0.0 => return C(0.0),
+            (b'*', C(one), o) | (b'*', o, C(one)) if one == 1.0 => return o,
+            (b'*', C(m), o) | (b'*', o, C(m)) if m == -1.0 => return self.neg(o),
+            (b'/', o, C(1.0)) => return o,
+            _ => {}
+        }
+        // Commutative operations are memoised with ordered operands.
+        let (ka, kb) = (key(a), key(b));
+        let k =
+            if matches!(op, b'+' | b'*') && ka_gt(ka, kb) { (op, kb, ka) } else { (op, ka, kb) };
+        if let Some(&o) = self.memo.get(&k) {
+            return o;
+        }
+        let o = self.push(match op {
+            b'+' => Instr::Add(a, b),
+            b'-' => Instr::Sub(a, b),
+            b'*' => Instr::Mul(a, b),
+            _ => Instr::Div(a, b),
+        });
+        self.memo.insert(k, o);
+        o
+    }
+
+    fn neg(&mut self, a: Operand) -> Operand {
+        match a {
+            Operand::Const(c) => Operand::Const(-c),
+            _ => {
+                let k = (b'n', key(a), key(a));
+                if let Some(&o) = self.memo.get(&k) {
+                    return o;
+                }
+                let o = self.push(Instr::Neg(a));
+                self.memo.insert(k, o);
+                o
+            }
+        }
+    }
+
+    fn node(&mut self, id: ExprId) -> Result<Operand, LowerError> {
+        let g = self.graph;
+        Ok(match g.node(id) {
+            Node::Const(c) => Operand::Const(c.to_f64()),
+            Node::Sym(s) if *s == SymbolId::PI => Operand::Const(std::f64::consts::PI),
+            Node::Sym(s) => {
+                let (array, index) = *self
+                    .input_of
+                    .get(s)
+                    .ok_or_else(|| LowerError::FreeSymbol(g.symbol_name(*s).to_owned()))?;
+                let v = self.push(Instr::Input { array, index });
+                self.symbol_value.insert(*s, v);
+                v
+            }
+            Node::Add(terms) => self.sum(terms),
+            Node::Mul(factors) => self.product(factors),
+            Node::Pow(base, n) => {
+                let b = self.value[base];
+                self.power(b, *n)
+            }
+            Node::Func(f @ (Func::Sin | Func::Cos), arg) => {
+                let (s, c) = match linear_angle(g, *arg) {
+                    Some(angle) => self.sin_cos_angle(&angle),
+                    None => {
+                        let a = self.value[arg];
+                        self.sin_cos_operand(a)
+                    }
+                };
+                if *f == Func::Sin {
+                    s
+                } else {
+                    c
+                }
+            }
+            Node::Func(f, arg) => match self.value[arg] {
+                Operand::Const(c) => Operand::Const(f.apply(c)),
+                a => self.push(Instr::Func(*f, a)),
+            },
+        })
+    }
+
+    /// A sum: positive terms added, terms with a negative coefficient subtracted.
+    fn sum(&mut self, terms: &[ExprId]) -> Operand {
+        let mut pos: Vec<Operand> = Vec::new();
+        let mut neg: Vec<Operand> = Vec::new();
+        for &t in terms {
+            // A term −c·x is lowered as c·x and subtracted.
+            match self.negated_term(t) {
+                Some(o) => neg.push(o),
+                None => pos.push(self.value[&t]),
+            }
+        }
+        let mut acc = match pos.split_first() {
+            Some((&first, rest)) => rest.iter().fold(first, |a, &b| self.bin(b'+', a, b)),
+            None => {
+                let (&first, rest) = match neg.split_first() {
+                    Some(x) => x,
+                    None => return Operand::Const(0.0),
+                };
+                let first = self.neg(first);
+                neg = rest.to_vec();
+                first
+            }
+        };
+        for b in neg {
+            acc = self.bin(b'-', acc, b);
+        }
+        acc
+    }
+
+    /// For a term with a negative constant coefficient, the lowered value of its negation.
+    fn negated_term(&mut self, t: ExprId) -> Option<Operand> {
+        let Node::Mul(factors) = self.graph.node(t) else { return None };
+        let Node::Const(c) = self.graph.node(factors[0]) else { return None };
+        if !c.is_negative() {
+            return None;
+        }
+        let k = c.neg().to_f64();
+        let rest = self.product_of(&factors[1..]);
+        Some(self.bin(b'*', Operand::Const(k), rest))
+    }
+
+    fn product(&mut self, factors: &[ExprId]) -> Operand {
+        // Numerator factors multiplied, negative powers collected into one division.
+        let (mut num, mut den): (Vec<ExprId>, Vec<(ExprId, i32)>) = (Vec::new(), Vec::new());
+        for &f in factors {
+            match self.graph.node(f) {
+                Node::Pow(b, n) if *n < 0 => den.push((*b, -*n)),
+                _ => num.push(f),
+            }
+        }
+        let n = self.product_of(&num);
+        if den.is_empty() {
+            return n;
+        }
+        let mut d = Operand::Const(1.0);
+        for (b, k) in den {
+            let bv = self.value[&b];
+            let p = self.power(bv, k);
+            d = self.bin(b'*', d, p);
+        }
+        self.bin(b'/', n, d)
+    }
+
+    fn product_of(&mut self, factors: &[ExprId]) -> Operand {
+        // Constants first so they fold; then the rest in DAG order.
+        let mut acc = Operand::Const(1.0);
+        for &f in factors {
+            let v = self.value.get(&f).copied();
+            let v = match v {
+                Some(v) => v,
+                None => return Operand::Const(f64::NAN),
+            };
+            acc = self.bin(b'*', acc, v);
+        }
+        acc
+    }
+
+    /// `b^n` by repeated squaring; negative powers as one division.
+    fn power(&mut self, b: Operand, n: i32) -> Operand {
+        if n < 0 {
+            let p = self.power(b, -n);
+            return self.bin(b'/', Operand::Const(1.0), p);
+        }
+        let mut result = Operand::Const(1.0);
+        let mut base = b;
+        let mut e = n as u32;
+        while e > 0 {
+            if e & 1 == 1 {
+                result = self.bin(b'*', result, base);
+            }
+            e >>= 1;
+            if e > 0 {
+                base = self.bin(b'*', base, base);
+            }
+        }
+        result
+    }
+
+    fn sin_cos_operand(&mut self, a: Operand) -> (Operand, Operand) {
+        if let Operand::Const(c) = a {
+            return (Operand::Const(c.sin()), Operand::Const(c.cos()));
+        }
+        let s = self.push(Instr::SinCos(a));
+        let c = self.push(Instr::Cos);
+        (s, c)
+    }
+
+    /// sin and cos of `Σ kᵢ qᵢ + c` from one `sin_cos` per symbol and the addition formulas.
+    fn sin_cos_angle(&mut self, angle: &Angle) -> (Operand, Operand) {
+        let (terms, offset) = angle;
+        let (mut s, mut c) = (Operand::Const(0.0), Operand::Const(1.0));
+        let mut prefix: Vec<(SymbolId, i64)> = Vec::new();
+        for &(sym, k) in terms {
+            prefix.push((sym, k));
+            if let Some(&sc) = self.trig.get(&prefix) {
+                (s, c) = sc;
+                continue;
+            }
+            let (sk, ck) = self.multiple(sym, k);
+            (s, c) = self.rotate(s, c, sk, ck);
+            self.trig.insert(prefix.clone(), (s, c));
+        }
+        if !offset.is_zero() {
+            let o = offset.to_f64();
+            (s, c) = self.rotate(s, c, Operand::Const(o.sin()), Operand::Const(o.cos()));
+        }
+        (s, c)
+    }
+
+    /// (sin(a + b), cos(a + b)) from (sin a, cos a) and (sin b, cos b).
+    fn rotate(&mut self, sa: Operand, ca: Operand, sb: Operand, cb: Operand) -> (Operand, Operand) {
+        let p1 = self.bin(b'*', sa, cb);
+        let p2 = self.bin(b'*', ca, sb);
+        let s = self.bin(b'+', p1, p2);
+        let p3 = self.bin(b'*', ca, cb);
+        let p4 = self.bin(b'*', sa, sb);
+        let c = self.bin(b'-', p3, p4);
+        (s, c)
+    }
+
+    /// (sin k·q, cos k·q).
+    fn multiple(&mut self, sym: SymbolId, k: i64) -> (Operand, Operand) {
+        let key = vec![(sym, k)];
+        if let Some(&sc) = self.trig.get(&key) {
+            return sc;
+        }
+        let sc = if k == 1 {
+            let q = self.graph_input(sym);
+            self.sin_cos_operand(q)
+        } else if k < 0 {
+            let (s, c) = self.multiple(sym, -k);
+            (self.neg(s), c)
+        } else {
+            let (s1, c1) = self.multiple(sym, 1);
+            let (s, c) = self.multiple(sym, k - 1);
+            self.rotate(s, c, s1, c1)
+        };
+        self.trig.insert(key, sc);
+        sc
+    }
+
+    /// The value of an input symbol; it is lowered before any sine of it (children first).
+    fn graph_input(&mut self, sym: SymbolId) -> Operand {
+        self.symbol_value.get(&sym).copied().unwrap_or(Operand::Const(f64::NAN))
+    }
+}
+
+fn ka_gt(a: OperandKey, b: OperandKey) -> bool {
+    let rank = |k: OperandKey| match k {
+        OperandKey::Slot(s) => (0u8, u64::from(s)),
+        OperandKey::Const(c) => (1u8, c),
+    };
+    rank(a) > rank(b)
+}
+
+/// The argument as `Σ kᵢ qᵢ + c` with integer kᵢ (sorted by symbol), if it has that shape and
+/// no π (an argument with π is lowered as a number and gets its own `sin_cos`).
+fn linear_angle(g: &Graph, arg: ExprId) -> Option<Angle> {
+    if g.as_const(arg).is_some() || g.free_symbols(&[arg]).contains(&SymbolId::PI) {
+        return None;
+    }
+    let terms: Vec<ExprId> = match g.node(arg) {
+        Node::Add(t) => t.to_vec(),
+        _ => vec![arg],
+    };
+    let mut out: Vec<(SymbolId, i64)> = Vec::new();
+    let mut offset = Rational::ZERO;
+    for t in terms {
+        match g.node(t) {
+            Node::Const(c) => offset = offset.add(c),
+            Node::Sym(s) => out.push((*s, 1)),
+            Node::Mul(f) if f.len() == 2 => {
+                let (Node::Const(k), Node::Sym(s)) = (g.node(f[0]), g.node(f[1])) else {
+                    return None;
+                };
+                out.push((*s, k.to_i64()?));
+            }
+            _ => return None,
+        }
+    }
+    out.sort();
+    Some((out, offset))
+}

@@ -1,0 +1,202 @@
+//! The one error type of the robot boundary: specs, URDF files, presets and task selection.
+//!
+//! Every message is one lowercase line without a trailing period that names the offending value:
+//! a spec error starts with `file:line:column:` so that editors can jump to it, a URDF error
+//! names the links or joints involved, and an unknown preset lists the known ones.
+
+use std::fmt;
+
+/// Why a robot could not be built or modelled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum KinematicsError {
+    /// A TOML spec is malformed; the location is 1-based, the column counted in characters.
+    #[error("{file}:{line}:{column}: {message}")]
+    Spec {
+        /// The file name as given by the caller.
+        file: String,
+        /// The line of the offending text.
+        line: usize,
+        /// The column of the offending text.
+        column: usize,
+        /// What is wrong, e.g. `missing field 'length'`.
+        message: String,
+    },
+    /// A file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The URDF text is not well-formed XML or not a valid URDF document.
+    #[error("invalid urdf: {0}")]
+    Urdf(String),
+    /// A link name that the URDF does not define (as base, tip, or a joint's parent or child).
+    #[error("unknown link '{link}'{}", Context(.context))]
+    UnknownLink {
+        /// The link name.
+        link: String,
+        /// Where it was used, e.g. `parent of joint 'j2'`; empty for a base or tip argument.
+        context: String,
+    },
+    /// The tip is not a descendant of the base.
+    #[error("link '{tip}' is not reachable from link '{base}'")]
+    Unreachable {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// A link is the child of two joints, so the links do not form a tree.
+    #[error("link '{link}' has two parent joints, '{first}' and '{second}'")]
+    TwoParents {
+        /// The link.
+        link: String,
+        /// The first joint naming it as child.
+        first: String,
+        /// The second joint naming it as child.
+        second: String,
+    },
+    /// Following parent joints from a link comes back to it.
+    #[error("the links form a cycle through link '{link}'")]
+    Cycle {
+        /// A link on the cycle.
+        link: String,
+    },
+    /// No base link was given and the URDF has several root links.
+    #[error("several root links ({roots}); choose a base link")]
+    AmbiguousBase {
+        /// The root links, comma-separated.
+        roots: String,
+    },
+    /// No tip link was given and several leaf links hang below the base.
+    #[error("several tip links below link '{base}' ({tips}); choose a tip link")]
+    AmbiguousTip {
+        /// The base link.
+        base: String,
+        /// The leaf links, comma-separated.
+        tips: String,
+    },
+    /// Two joints have the same name.
+    #[error("duplicate joint name '{0}'")]
+    DuplicateJoint(String),
+    /// A joint type that a serial chain of revolute and prismatic joints cannot hold.
+    #[error("joint '{joint}' has unsupported type '{kind}'")]
+    UnsupportedJoint {
+        /// The joint name.
+        joint: String,
+        /// The type, as written in the source.
+        kind: String,
+    },
+    /// A joint axis of zero length.
+    #[error("joint '{joint}' has a zero axis")]
+    ZeroAxis {
+        /// The joint name.
+        joint: String,
+    },
+    /// The chain has no revolute or prismatic joint.
+    #[error("the chain has no joints")]
+    NoJoints,
+    /// A number that must be finite is not.
+    #[error("{what} must be finite, found {value}")]
+    NonFinite {
+        /// What the number is, e.g. `origin xyz of joint 'j2'`.
+        what: String,
+        /// The value as text (`NaN`, `inf`).
+        value: String,
+    },
+    /// A robot parameter that is not a valid expression, or a limit that is not a constant.
+    #[error("invalid {what} '{text}': {message}")]
+    BadParameter {
+        /// What the parameter is, e.g. `link length`.
+        what: String,
+        /// The text given.
+        text: String,
+        /// Why it was rejected.
+        message: String,
+    },
+    /// A robot name that is neither a preset, a `.toml` nor a `.urdf` path.
+    #[error("unknown robot '{name}'; known presets: {known}")]
+    UnknownPreset {
+        /// The name given.
+        name: String,
+        /// The known presets, comma-separated.
+        known: String,
+    },
+    /// Base or tip links were given for a robot that is not a URDF file.
+    #[error("base and tip links apply only to urdf robots, not to '{robot}'")]
+    LinksWithoutUrdf {
+        /// The robot given.
+        robot: String,
+    },
+    /// The chain cannot perform the task.
+    #[error("task '{task}' {reason}")]
+    UnsupportedTask {
+        /// The task's name.
+        task: &'static str,
+        /// Why not, e.g. `needs every joint to be revolute about the base z axis; joint 'q2'
+        /// is not`.
+        reason: String,
+    },
+}
+
+/// Formats a non-empty context as ` (context)`.
+struct Context<'a>(&'a String);
+
+impl fmt::Display for Context<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_empty() {
+            Ok(())
+        } else {
+            write!(f, " ({})", self.0)
+        }
+    }
+}
+
+impl KinematicsError {
+    /// A spec error at byte offset `at` of `text`, located as line and column.
+    pub(crate) fn spec(file: &str, text: &str, at: usize, message: impl Into<String>) -> Self {
+        let (line, column) = line_column(text, at);
+        KinematicsError::Spec { file: file.to_owned(), line, column, message: message.into() }
+    }
+}
+
+/// The 1-based line and column (in characters) of byte offset `at` of `text`.
+pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let mut at = at.min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locations_count_lines_and_characters() {
+        let text = "a = 1\nθ = \"x\"\n";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 6), (2, 1));
+        // 'θ' takes two bytes, so byte 10 is the fourth character of line 2.
+        assert_eq!(line_column(text, 10), (2, 4));
+        assert_eq!(line_column(text, 999), (3, 1));
+    }
+
+    #[test]
+    fn messages_name_the_offending_value() {
+        let e = KinematicsError::UnknownLink { link: "l9".into(), context: String::new() };
+        assert_eq!(e.to_string(), "unknown link 'l9'");
+        let e = KinematicsError::UnknownLink {
+            link: "l9".into(),
+            context: "parent of joint 'j2'".into(),
+        };
+        assert_eq!(e.to_string(), "unknown link 'l9' (parent of joint 'j2')");
+    }
+}

@@ -1,0 +1,305 @@
+//! The `kinsym` binary end to end: `derive` snapshots a reviewer reads, `eval` JSON checked for
+//! its keys and shapes, and bad input giving one readable error line and a non-zero exit.
+
+use std::process::Command;
+
+use serde_json::Value;
+
+/// Runs the binary; returns (success, stdout, stderr).
+fn kinsym(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_kinsym"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the kinsym binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[track_caller]
+fn derive_text(robot: &str, objective: &str) -> String {
+    let (ok, out, err) = kinsym(&["derive", "--robot", robot, "--objective", objective]);
+    assert!(ok, "derive failed: {err}");
+    out
+}
+
+#[test]
+fn derive_planar3r_sin_sq() {
+    insta::assert_snapshot!("derive_planar3r_sin_sq_2_3", derive_text("planar3r", "sin_sq(2,3)"));
+}
+
+#[test]
+fn derive_symbolic_lengths_sin_sq() {
+    let text = derive_text("planar:r1,r2,r3", "sin_sq(2,3)");
+    assert!(text.contains("∂G/∂q1 = 0"), "∂G/∂q1 must vanish:\n{text}");
+    insta::assert_snapshot!("derive_planar_r1_r2_r3_sin_sq_2_3", text);
+}
+
+#[test]
+fn derive_planar3r_manipulability2() {
+    let text = derive_text("planar3r", "manipulability2");
+    // g is the compact |n_J|² form: a sum of three squares.
+    let g_line = text.lines().find(|l| l.trim_start().starts_with("g = ")).unwrap_or_default();
+    assert_eq!(g_line.matches('²').count(), 3, "{g_line}");
+    insta::assert_snapshot!("derive_planar3r_manipulability2", text);
+}
+
+#[test]
+fn derive_formats_latex_and_json() {
+    let (ok, latex, _) = kinsym(&[
+        "derive",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--format",
+        "latex",
+    ]);
+    assert!(ok && latex.contains("\\begin{align*}") && latex.contains("n_{J,1} &="));
+    let (ok, json, _) = kinsym(&[
+        "derive",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--format",
+        "json",
+    ]);
+    assert!(ok);
+    let v: Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["r"], 1);
+    assert!(v["quantities"].as_array().unwrap().iter().any(|q| q["name"] == "G"));
+}
+
+/// Checks the keys and shapes of `kinsym eval` output for an n-joint, m-task robot.
+#[track_caller]
+fn check_eval(args: &[&str], n: usize, m: usize, has_f: bool) -> Value {
+    let (ok, out, err) = kinsym(args);
+    assert!(ok, "eval failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let r = n - m;
+    let shape = |key: &str, rows: usize, cols: usize| {
+        let a = v[key].as_array().unwrap_or_else(|| panic!("{key} missing"));
+        assert_eq!(a.len(), rows, "{key} rows");
+        assert!(a.iter().all(|row| row.as_array().map(Vec::len) == Some(cols)), "{key} cols");
+    };
+    assert_eq!(v["q"].as_array().map(Vec::len), Some(n));
+    assert_eq!(v["xdot"].as_array().map(Vec::len), Some(m));
+    assert_eq!(v.get("f").is_some(), has_f);
+    shape("J", m, n);
+    shape("Je", n, n);
+    if r == 1 {
+        assert_eq!(v["nJ"].as_array().map(Vec::len), Some(n));
+        assert!(v["G"].is_number());
+        assert_eq!(v["dG"].as_array().map(Vec::len), Some(n));
+    } else {
+        shape("Z", n, r);
+        assert_eq!(v["G"].as_array().map(Vec::len), Some(r));
+        shape("dG", r, n);
+    }
+    assert!(v["g"].is_number() && v["det_Je"].is_number());
+    assert_eq!(v["grad_g"].as_array().map(Vec::len), Some(n));
+    let qdot = &v["qdot"]["extended_jacobian"];
+    assert_eq!(qdot.as_array().map(Vec::len), Some(n), "qdot: {}", v["qdot"]);
+    // (4.3) and (5.2)–(5.3) agree to 1e-10.
+    let a: Vec<f64> = serde_json::from_value(qdot.clone()).unwrap();
+    let b: Vec<f64> = serde_json::from_value(v["qdot"]["generalized_inverse"].clone()).unwrap();
+    let scale = a.iter().map(|x| x.abs()).fold(1.0, f64::max);
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= 1e-10 * scale), "{a:?} vs {b:?}");
+    v
+}
+
+#[test]
+fn eval_planar3r() {
+    let v = check_eval(
+        &[
+            "eval",
+            "--robot",
+            "planar3r",
+            "--objective",
+            "sin_sq(2,3)",
+            "--at",
+            "0.3,0.7,-0.4",
+            "--xdot",
+            "0.1,-0.2",
+        ],
+        3,
+        2,
+        true,
+    );
+    // f at the configuration, by hand: x = cos q1 + cos(q1+q2) + cos(q1+q2+q3).
+    let x = 0.3f64.cos() + 1.0f64.cos() + 0.6f64.cos();
+    assert!((v["f"][0].as_f64().unwrap() - x).abs() < 1e-14);
+}
+
+#[test]
+fn eval_spatial_and_r2_presets() {
+    check_eval(
+        &[
+            "eval",
+            "--robot",
+            "wrist4",
+            "--objective",
+            "manipulability2",
+            "--at",
+            "0.3,0.7,-0.4,0.2",
+            "--xdot",
+            "0.1,-0.2,0.3",
+        ],
+        4,
+        3,
+        false,
+    );
+    check_eval(
+        &[
+            "eval",
+            "--robot",
+            "iiwa7",
+            "--objective",
+            "joint_centering",
+            "--at",
+            "0.3,0.7,-0.4,1.1,0.2,-0.5,0.4",
+            "--xdot",
+            "0.1,-0.2,0.3,0.05,0.0,-0.1",
+        ],
+        7,
+        6,
+        false,
+    );
+    check_eval(
+        &[
+            "eval",
+            "--robot",
+            "planar4r",
+            "--objective",
+            "sin_sq(2,3,4)",
+            "--at",
+            "0.3,0.7,-0.4,0.9",
+            "--xdot",
+            "0.1,-0.2",
+        ],
+        4,
+        2,
+        true,
+    );
+}
+
+/// One bad input: the run fails with one readable line naming the problem, and no panic.
+#[track_caller]
+fn check_error(args: &[&str], needle: &str) {
+    let (ok, out, err) = kinsym(args);
+    assert!(!ok, "should fail: {args:?}\n{out}");
+    assert!(!err.contains("panicked"), "panic: {err}");
+    let first = err.lines().next().unwrap_or_default();
+    assert!(first.starts_with("error: ") && first.contains(needle), "{first:?} lacks {needle:?}");
+}
+
+#[test]
+fn bad_input_gives_one_clear_error() {
+    check_error(&["derive", "--robot", "nosuch", "--objective", "sin_sq(2,3)"], "nosuch");
+    check_error(
+        &["derive", "--robot", "planar3r", "--objective", "sin_sq(2,9)"],
+        "joint 9 does not exist",
+    );
+    check_error(&["derive", "--robot", "planar3r", "--objective", "q9^2"], "q9");
+    check_error(&["derive", "--robot", "planar3r", "--objective", "sin(q1"], "column");
+    check_error(&["derive", "--robot", "planar3r", "--objective", "r1*q1"], "unknown name 'r1'");
+    check_error(
+        &["derive", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--task", "planar-pose"],
+        "no redundancy",
+    );
+    check_error(
+        &["derive", "--robot", "planar3r", "--objective", "5"],
+        "does not depend on the joint angles",
+    );
+    check_error(
+        &["eval", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--at", "1,2"],
+        "3 joints",
+    );
+    check_error(
+        &["eval", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--at", "1,2,x"],
+        "'x' is not a number",
+    );
+    check_error(
+        &["eval", "--robot", "planar:r1,r2,r3", "--objective", "sin_sq(2,3)", "--at", "1,2,3"],
+        "--param",
+    );
+}
+
+#[test]
+fn eval_urdf_arm() {
+    // The 7-joint arm of the tests' own data (the iiwa geometry written as URDF joints).
+    let v = check_eval(
+        &[
+            "eval",
+            "--robot",
+            "../tests/data/arm7.urdf",
+            "--base",
+            "world",
+            "--tip",
+            "tool0",
+            "--objective",
+            "manipulability2",
+            "--at",
+            "0.3,0.7,-0.4,1.1,0.2,-0.5,0.4",
+            "--xdot",
+            "0.1,-0.2,0.3,0.05,0.0,-0.1",
+        ],
+        7,
+        6,
+        false,
+    );
+    assert!(v["g"].as_f64().unwrap() > 0.0, "manipulability² is positive off singularities");
+}
+
+/// A spec file written for one test, removed when dropped.
+struct TempFile(std::path::PathBuf);
+
+impl TempFile {
+    fn new(name: &str, text: &str) -> TempFile {
+        let dir = std::env::temp_dir().join(format!("kinsym-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        TempFile(path)
+    }
+    fn path(&self) -> &str {
+        self.0.to_str().unwrap()
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+#[test]
+fn bad_specs_name_file_line_and_column() {
+    let missing =
+        TempFile::new("missing.toml", "convention = \"planar\"\n\n[[joint]]\nname = \"a\"\n");
+    check_error(&["derive", "--robot", missing.path(), "--objective", "q1^2"], "missing.toml:3:1");
+    let wrong = TempFile::new("wrong.toml", "convention = \"planar\"\n[[joint]]\nlength = true\n");
+    check_error(&["derive", "--robot", wrong.path(), "--objective", "q1^2"], "wrong.toml:3:10");
+    check_error(
+        &[
+            "derive",
+            "--robot",
+            "../tests/data/arm7.urdf",
+            "--base",
+            "link5",
+            "--tip",
+            "link2",
+            "--objective",
+            "q1^2",
+        ],
+        "link2",
+    );
+    check_error(
+        &["derive", "--robot", "no/such/file.toml", "--objective", "q1^2"],
+        "no/such/file.toml",
+    );
+}

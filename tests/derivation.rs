@@ -1,0 +1,228 @@
+//! The extended-Jacobian derivation against the paper: Table 4.1 with its misprints corrected
+//! (compared by canonical form, not text), Example 4.1's w² = |n_J|², Prop. 4.2's
+//! det J_e = ±∂G/∂q·n_J, and the numeric identities J·n_J = 0, J_e q̇ = [ẋ; 0] and
+//! (4.3) = (5.2)–(5.3) for every preset.
+
+use kinsym::derivation::{Derivation, NullSpace};
+use kinsym::evaluation::Evaluator;
+use kinsym::expr::{ExprId, Graph};
+use kinsym::kinematics::Chain;
+use kinsym::objective::Objective;
+use kinsym::{parse, simplify};
+
+fn derive(g: &mut Graph, robot: &str, objective: &str) -> Derivation {
+    let (chain, task) = Chain::preset(g, robot).unwrap();
+    let model = chain.model(g, task).unwrap();
+    Derivation::new(g, model, Objective::parse(objective).unwrap()).unwrap()
+}
+
+#[track_caller]
+fn same(g: &mut Graph, a: ExprId, text: &str) -> bool {
+    let b = parse::parse(g, text).unwrap();
+    simplify::equivalent(g, a, b).unwrap()
+}
+
+/// Table 4.1 as printed (θ written q), and as corrected: the table lists the gradient of G/2;
+/// f23 is printed `f_3 cos(…)`; in G1 the last term's r1 r2 must be r1 r3; in G2 the 1st, 4th
+/// and 5th terms' r1 r2 must be r1 r3 (DESIGN.md §1, re-derived by hand in the comments of
+/// this file's history and by the test below).
+const TABLE_4_1_CORRECTED: [(&str, &str); 8] = [
+    ("f11", "-r1*sin(q1) - r2*sin(q1+q2) - r3*sin(q1+q2+q3)"),
+    ("f12", "-r2*sin(q1+q2) - r3*sin(q1+q2+q3)"),
+    ("f13", "-r3*sin(q1+q2+q3)"),
+    ("f21", "r1*cos(q1) + r2*cos(q1+q2) + r3*cos(q1+q2+q3)"),
+    ("f22", "r2*cos(q1+q2) + r3*cos(q1+q2+q3)"),
+    ("f23", "r3*cos(q1+q2+q3)"),
+    (
+        "G1",
+        "r1*r3*(sin(q2)^2 - cos(q2)^2)*sin(q2+q3) - r1*r3*sin(q2)*cos(q2)*cos(q2+q3) \
+         + r2*r3*(sin(q2)^2 - cos(q2)^2)*sin(q3) + r1*r2*cos(q2)*sin(q3)*cos(q3) \
+         + r1*r3*sin(q3)*cos(q3)*cos(q2+q3)",
+    ),
+    (
+        "G2",
+        "-r1*r3*sin(q2)*cos(q2)*cos(q2+q3) - r2*r3*sin(q2)*cos(q2)*cos(q3) \
+         - r1*r2*sin(q2)*(sin(q3)^2 - cos(q3)^2) + r1*r3*sin(q3)*cos(q3)*cos(q2+q3) \
+         - r1*r3*(sin(q3)^2 - cos(q3)^2)*sin(q2+q3)",
+    ),
+];
+
+/// The entries as the paper prints them (only those that differ from the corrected ones).
+const TABLE_4_1_PRINTED: [(&str, &str); 2] = [
+    (
+        "G1",
+        "r1*r3*(sin(q2)^2 - cos(q2)^2)*sin(q2+q3) - r1*r3*sin(q2)*cos(q2)*cos(q2+q3) \
+         + r2*r3*(sin(q2)^2 - cos(q2)^2)*sin(q3) + r1*r2*cos(q2)*sin(q3)*cos(q3) \
+         + r1*r2*sin(q3)*cos(q3)*cos(q2+q3)",
+    ),
+    (
+        "G2",
+        "-r1*r2*sin(q2)*cos(q2)*cos(q2+q3) - r2*r3*sin(q2)*cos(q2)*cos(q3) \
+         - r1*r2*sin(q2)*(sin(q3)^2 - cos(q3)^2) + r1*r2*sin(q3)*cos(q3)*cos(q2+q3) \
+         - r1*r2*(sin(q3)^2 - cos(q3)^2)*sin(q2+q3)",
+    ),
+];
+
+#[test]
+fn table_4_1_corrected_equals_the_derivation() {
+    let mut g = Graph::new();
+    let d = derive(&mut g, "planar:r1,r2,r3", "sin_sq(2,3)");
+    let je = d.extension.extended_jacobian.clone();
+    let half = kinsym::Rational::new(1, 2).unwrap();
+    // ∂G/∂q1 = 0: the first entry of the last row of J_e.
+    let s = simplify::simplify(&mut g, je[2][0]).unwrap();
+    assert_eq!(s, g.int(0));
+    for (name, text) in TABLE_4_1_CORRECTED {
+        let derived = match name {
+            "G1" => g.scale_by(half.clone(), je[2][1]),
+            "G2" => g.scale_by(half.clone(), je[2][2]),
+            _ => {
+                let (i, j) = (name.as_bytes()[1] - b'1', name.as_bytes()[2] - b'1');
+                je[i as usize][j as usize]
+            }
+        };
+        assert!(same(&mut g, derived, text), "{name} differs from the corrected table");
+    }
+    // The printed G1 and G2 are wrong for general lengths…
+    for (name, text) in TABLE_4_1_PRINTED {
+        let derived = g.scale_by(half.clone(), if name == "G1" { je[2][1] } else { je[2][2] });
+        assert!(!same(&mut g, derived, text), "{name} as printed should differ");
+    }
+}
+
+#[test]
+fn table_4_1_as_printed_holds_for_unit_links() {
+    // …but right for r1 = r2 = r3 = 1, the lengths of Example 4.3.
+    let mut g = Graph::new();
+    let d = derive(&mut g, "planar3r", "sin_sq(2,3)");
+    let half = kinsym::Rational::new(1, 2).unwrap();
+    let je = d.extension.extended_jacobian.clone();
+    for (name, text) in TABLE_4_1_PRINTED {
+        let unit = text.replace("r1", "1").replace("r2", "1").replace("r3", "1");
+        let derived = g.scale_by(half.clone(), if name == "G1" { je[2][1] } else { je[2][2] });
+        assert!(same(&mut g, derived, &unit), "{name} with unit links");
+    }
+}
+
+#[test]
+fn manipulability_squared_is_the_norm_of_n_j_and_det_je_is_prop_4_2() {
+    let mut g = Graph::new();
+    let d = derive(&mut g, "planar:r1,r2,r3", "manipulability2");
+    let NullSpace::Vector(n) = &d.null_space else { panic!("r = 1 has a vector") };
+    let sq: Vec<ExprId> = n.iter().map(|&x| g.pow(x, 2).unwrap()).collect();
+    let norm2 = g.add(&sq);
+    assert!(simplify::equivalent(&mut g, d.g, norm2).unwrap());
+    assert!(simplify::equivalent(&mut g, d.det_jjt, norm2).unwrap());
+    // det J_e = (−1)^(n+1) ∂G/∂q · n_J with n = 3.
+    let dg = d.extension.constraint_grad[0].clone();
+    let dot = kinsym::matrix::dot(&mut g, &dg, n);
+    assert!(simplify::equivalent(&mut g, d.extension.det, dot).unwrap());
+    // And n_J as DESIGN.md states it.
+    for (c, text) in n.iter().zip([
+        "r2*r3*sin(q3)",
+        "-r3*(r1*sin(q2+q3) + r2*sin(q3))",
+        "r1*(r2*sin(q2) + r3*sin(q2+q3))",
+    ]) {
+        assert!(same(&mut g, *c, text));
+    }
+}
+
+/// A small deterministic generator (xorshift) so the configurations are reproducible.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn angle(&mut self) -> f64 {
+        (self.next() * 2.0 - 1.0) * 3.0
+    }
+}
+
+/// `|a − b| ≤ tol · max(1, |a|, |b|)`.
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
+}
+
+#[test]
+fn every_preset_satisfies_the_identities_numerically() {
+    let cases = [
+        ("planar3r", "sin_sq(2,3)"),
+        ("planar3r", "manipulability2"),
+        ("planar:1,0.8,0.5", "manipulability"),
+        ("planar4r", "sin_sq(2,3,4)"),
+        ("wrist4", "manipulability2"),
+        ("puma7", "joint_centering"),
+        ("iiwa7", "manipulability2"),
+    ];
+    for (robot, objective) in cases {
+        let mut g = Graph::new();
+        let d = derive(&mut g, robot, objective);
+        let ev = Evaluator::new(&g, &d, &[]).unwrap();
+        let (n, m) = (ev.dof(), ev.task_dim());
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut checked = 0;
+        let mut attempts = 0;
+        while checked < 100 && attempts < 1000 {
+            attempts += 1;
+            let q: Vec<f64> = (0..n).map(|_| rng.angle()).collect();
+            let xdot: Vec<f64> = (0..m).map(|_| rng.angle()).collect();
+            let e = ev.at(&q, &xdot).unwrap();
+            // J·Z = 0, relative to |J|·|Z|.
+            let jz = &e.jacobian * &e.null_space;
+            let scale = e.jacobian.norm() * e.null_space.norm();
+            assert!(jz.norm() <= 1e-12 * scale.max(1e-300), "{robot}: J·Z = {jz}");
+            // ∇g from g and ∂G/∂q from G by central differences: with h = 1e-6 the truncation
+            // error is O(h²·|f'''|) ≈ 1e-12 and the rounding error O(ε·|f|/h) ≈ 1e-10·|f|, so
+            // 1e-6 relative to the size of the values leaves two orders of margin.
+            let h = 1e-6;
+            for i in 0..n {
+                let (mut lo, mut hi) = (q.clone(), q.clone());
+                lo[i] -= h;
+                hi[i] += h;
+                let (el, eh) = (ev.at(&lo, &xdot).unwrap(), ev.at(&hi, &xdot).unwrap());
+                let fd = (eh.g - el.g) / (2.0 * h);
+                let scale = 1.0 + e.g.abs() + e.grad_g.iter().map(|x| x.abs()).fold(0.0, f64::max);
+                assert!((fd - e.grad_g[i]).abs() <= 1e-6 * scale, "{robot}: ∂g/∂q{}", i + 1);
+                for k in 0..e.constraint.len() {
+                    let fd = (eh.constraint[k] - el.constraint[k]) / (2.0 * h);
+                    let scale = 1.0 + e.constraint[k].abs() + e.constraint_grad.row(k).amax();
+                    assert!(
+                        (fd - e.constraint_grad[(k, i)]).abs() <= 1e-6 * scale,
+                        "{robot}: ∂G{k}/∂q{}",
+                        i + 1
+                    );
+                }
+            }
+            // Skip configurations near kinematic or algorithmic singularities.
+            let (Ok(a), Ok(b)) = (&e.qdot["extended_jacobian"], &e.qdot["generalized_inverse"])
+            else {
+                continue;
+            };
+            let a = nalgebra::DVector::from_column_slice(a);
+            let b = nalgebra::DVector::from_column_slice(b);
+            // J_e q̇ = [ẋ; 0].
+            let r = &e.extended_jacobian * &a;
+            for i in 0..n {
+                let target = if i < m { xdot[i] } else { 0.0 };
+                assert!(
+                    close(r[i], target, 1e-9 * e.extended_jacobian.norm() * a.norm().max(1.0)),
+                    "{robot}: row {i}"
+                );
+            }
+            // (4.3) = (5.2)–(5.3); both solve the same well-conditioned system.
+            assert!(
+                (&a - &b).norm() <= 1e-10 * a.norm().max(1.0) * (1.0 + e.extended_jacobian.norm()),
+                "{robot}: {a} vs {b}"
+            );
+            // det J_e from its symbolic expression equals the numeric determinant.
+            let det = e.extended_jacobian.determinant();
+            assert!(close(e.det_je, det, 1e-8), "{robot}: det {} vs {det}", e.det_je);
+            checked += 1;
+        }
+        assert_eq!(checked, 100, "{robot}: too many singular samples");
+    }
+}
