@@ -1,0 +1,82 @@
+//! The robot, task and objective every subcommand starts from, and the argument parsers they
+//! share.
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use kinsym::derivation::Derivation;
+use kinsym::kinematics::{Chain, Task};
+use kinsym::objective::Objective;
+use kinsym::Graph;
+
+/// What every subcommand needs: a robot, a task and an objective.
+#[derive(Args)]
+pub struct Problem {
+    /// A preset (planar3r, planar:1,0.8,0.5, planar4r, wrist4, puma7, iiwa7), a .toml spec or a
+    /// .urdf file.
+    #[arg(long)]
+    pub robot: String,
+    /// The objective g: sin_sq(2,3), manipulability2, manipulability, joint_centering, or an
+    /// expression in q1…qn; optionally prefixed max: or min:.
+    #[arg(long, allow_hyphen_values = true)]
+    pub objective: String,
+    /// The task (default: the robot's own; pose for URDF).
+    #[arg(long, value_parser = parse_task)]
+    pub task: Option<Task>,
+    /// URDF base link.
+    #[arg(long)]
+    pub base: Option<String>,
+    /// URDF tip link.
+    #[arg(long)]
+    pub tip: Option<String>,
+    /// Values of symbolic robot parameters for evaluation, e.g. r1=1,r2=0.8.
+    #[arg(long, value_name = "NAME=VALUE,…")]
+    pub param: Option<String>,
+}
+
+/// A task by its command-line name.
+pub fn parse_task(text: &str) -> Result<Task, String> {
+    Task::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = Task::ALL.iter().map(|t| t.name()).collect();
+        format!("unknown task '{text}'; known tasks: {}", names.join(", "))
+    })
+}
+
+/// A comma-separated list of finite numbers.
+pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|s| {
+            let s = s.trim();
+            let v: f64 = s.parse().with_context(|| format!("{what}: '{s}' is not a number"))?;
+            if !v.is_finite() {
+                bail!("{what}: '{s}' is not finite");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// `NAME=VALUE,…` pairs.
+pub fn parse_params(text: Option<&str>) -> Result<Vec<(String, f64)>> {
+    let Some(text) = text else { return Ok(Vec::new()) };
+    text.split(',')
+        .map(|pair| {
+            let (name, value) = pair
+                .split_once('=')
+                .with_context(|| format!("--param: expected NAME=VALUE, got '{pair}'"))?;
+            let v: f64 = value
+                .trim()
+                .parse()
+                .with_context(|| format!("--param: '{}' is not a number", value.trim()))?;
+            Ok((name.trim().to_owned(), v))
+        })
+        .collect()
+}
+
+/// Loads the robot and derives everything for the objective.
+pub fn derive(graph: &mut Graph, p: &Problem) -> Result<Derivation> {
+    let (chain, default_task) = Chain::load(graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
+    let task = p.task.unwrap_or(default_task);
+    let model = chain.model(graph, task)?;
+    let objective = Objective::parse(&p.objective)?;
+    Ok(Derivation::new(graph, model, objective)?)
+}
