@@ -1,3 +1,41 @@
-//! Inverse-kinematics solvers emitted by kinsym's build script.
-//!
-//! The build script and the solvers arrive with the code-generation issue.
+//! Inverse-kinematics solvers emitted by kinsym at build time, one module per spec in
+//! `generated/robots/`. Each module has `qdot` (the branch-free extended-Jacobian kernel,
+//! returning q̇ and det J_e), `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
+//! `extended_jacobian`, and a safe `Solver` wrapper. The formatted sources are snapshotted in
+//! `tests/snapshots/` of the workspace so that a change in the math shows up in review.
+
+/// Includes a generated module from `$OUT_DIR`.
+macro_rules! solver {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[allow(
+            clippy::all,
+            clippy::pedantic,
+            reason = "generated straight-line arithmetic, checked against the interpreter by kinsym's tests"
+        )]
+        pub mod $name {
+            include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
+        }
+    };
+}
+
+solver! {
+    /// The paper's Example 4.3: planar 3R, unit links, g = sin²q2 + sin²q3.
+    planar3r_sin_sq
+}
+solver! {
+    /// Planar 3R maximising det JJᵀ (Example 4.1).
+    planar3r_manipulability
+}
+solver! {
+    /// A redundant spherical wrist (orientation task) maximising det JJᵀ.
+    wrist4_manipulability
+}
+solver! {
+    /// KUKA LBR iiwa 14 R820, pose task, joint centering.
+    iiwa7_joint_centering
+}
+solver! {
+    /// Planar 4R (r = 2) with g = sin²q2 + sin²q3 + sin²q4.
+    planar4r_sin_sq
+}

@@ -71,6 +71,8 @@ pub struct Program {
     pub inputs: Vec<Input>,
     /// The instructions; instruction i defines slot i.
     pub instrs: Vec<Instr>,
+    /// A readable name for some slots (`q1`, `s1`, `c12` for cos(q1+q2)).
+    pub names: Vec<Option<String>>,
     /// The outputs, in order.
     pub outputs: Vec<Operand>,
 }
@@ -221,7 +223,12 @@ fn key(o: Operand) -> OperandKey {
 pub fn lower(graph: &Graph, inputs: Vec<Input>, outputs: &[ExprId]) -> Result<Program, LowerError> {
     let mut lw = Lower {
         graph,
-        program: Program { inputs: inputs.clone(), instrs: Vec::new(), outputs: Vec::new() },
+        program: Program {
+            inputs: inputs.clone(),
+            instrs: Vec::new(),
+            names: Vec::new(),
+            outputs: Vec::new(),
+        },
         input_of: FxHashMap::default(),
         value: FxHashMap::default(),
         symbol_value: FxHashMap::default(),
@@ -238,12 +245,12 @@ pub fn lower(graph: &Graph, inputs: Vec<Input>, outputs: &[ExprId]) -> Result<Pr
         lw.value.insert(id, v);
     }
     lw.program.outputs = outputs.iter().map(|o| lw.value[o]).collect();
-    Ok(eliminate_dead_code(lw.program))
+    Ok(compact(lw.program))
 }
 
 /// Drops instructions no output depends on (such as the sum `q1 + q2` whose sine was built by
 /// the addition formulas) and renumbers the slots.
-fn eliminate_dead_code(p: Program) -> Program {
+pub fn compact(p: Program) -> Program {
     let n = p.instrs.len();
     let mut live = vec![false; n];
     let mark = |o: &Operand, live: &mut Vec<bool>| {
@@ -277,6 +284,8 @@ fn eliminate_dead_code(p: Program) -> Program {
     }
     let mut new_index = vec![u32::MAX; n];
     let mut instrs = Vec::with_capacity(n);
+    let names: Vec<Option<String>> =
+        p.names.into_iter().enumerate().filter(|(i, _)| live[*i]).map(|(_, name)| name).collect();
     let remap = |o: Operand, new_index: &[u32]| match o {
         Operand::Slot(s) => Operand::Slot(new_index[s as usize]),
         c => c,
@@ -298,7 +307,7 @@ fn eliminate_dead_code(p: Program) -> Program {
         });
     }
     let outputs = p.outputs.into_iter().map(|o| remap(o, &new_index)).collect();
-    Program { inputs: p.inputs, instrs, outputs }
+    Program { inputs: p.inputs, instrs, names, outputs }
 }
 
 /// Why an expression could not be lowered.
@@ -313,7 +322,25 @@ pub enum LowerError {
 impl Lower<'_> {
     fn push(&mut self, i: Instr) -> Operand {
         self.program.instrs.push(i);
+        self.program.names.push(None);
         Operand::Slot((self.program.instrs.len() - 1) as u32)
+    }
+
+    fn name(&mut self, o: Operand, name: String) {
+        if let Operand::Slot(s) = o {
+            self.program.names[s as usize].get_or_insert(name);
+        }
+    }
+
+    /// The digits that name a joint symbol (`q12` → `12`), for slot names like `s12`.
+    fn tag(&self, sym: SymbolId) -> String {
+        let name = self.graph.symbol_name(sym);
+        let digits = name.trim_start_matches(|c: char| !c.is_ascii_digit());
+        if digits.is_empty() {
+            name.to_owned()
+        } else {
+            digits.to_owned()
+        }
     }
 
     /// A binary operation with constant folding, identities and memoisation.
@@ -376,6 +403,7 @@ impl Lower<'_> {
                     .get(s)
                     .ok_or_else(|| LowerError::FreeSymbol(g.symbol_name(*s).to_owned()))?;
                 let v = self.push(Instr::Input { array, index });
+                self.name(v, g.symbol_name(*s).to_owned());
                 self.symbol_value.insert(*s, v);
                 v
             }
@@ -406,7 +434,10 @@ impl Lower<'_> {
         })
     }
 
-    /// A sum: positive terms added, terms with a negative coefficient subtracted.
+    /// A sum: positive terms added, terms with a negative coefficient subtracted. Operands
+    /// are added in slot order, so the same set of terms always gives the same chain of
+    /// (memoised) additions, and a sum of only negative terms is the negation of the sum of
+    /// their opposites, which often exists already (J's entries are negated parts of f).
     fn sum(&mut self, terms: &[ExprId]) -> Operand {
         let mut pos: Vec<Operand> = Vec::new();
         let mut neg: Vec<Operand> = Vec::new();
@@ -417,18 +448,18 @@ impl Lower<'_> {
                 None => pos.push(self.value[&t]),
             }
         }
-        let mut acc = match pos.split_first() {
-            Some((&first, rest)) => rest.iter().fold(first, |a, &b| self.bin(b'+', a, b)),
-            None => {
-                let (&first, rest) = match neg.split_first() {
-                    Some(x) => x,
-                    None => return Operand::Const(0.0),
-                };
-                let first = self.neg(first);
-                neg = rest.to_vec();
-                first
-            }
+        let order = |v: &mut Vec<Operand>| v.sort_by_key(|&o| rank(key(o)));
+        order(&mut pos);
+        order(&mut neg);
+        let add_all = |lw: &mut Self, v: &[Operand]| match v.split_first() {
+            Some((&first, rest)) => rest.iter().fold(first, |a, &b| lw.bin(b'+', a, b)),
+            None => Operand::Const(0.0),
         };
+        if pos.is_empty() {
+            let total = add_all(self, &neg);
+            return self.neg(total);
+        }
+        let mut acc = add_all(self, &pos);
         for b in neg {
             acc = self.bin(b'-', acc, b);
         }
@@ -526,6 +557,11 @@ impl Lower<'_> {
             }
             let (sk, ck) = self.multiple(sym, k);
             (s, c) = self.rotate(s, c, sk, ck);
+            if prefix.iter().all(|&(_, k)| k == 1) {
+                let tag: String = prefix.iter().map(|&(q, _)| self.tag(q)).collect();
+                self.name(s, format!("s{tag}"));
+                self.name(c, format!("c{tag}"));
+            }
             self.trig.insert(prefix.clone(), (s, c));
         }
         if !offset.is_zero() {
@@ -554,7 +590,11 @@ impl Lower<'_> {
         }
         let sc = if k == 1 {
             let q = self.graph_input(sym);
-            self.sin_cos_operand(q)
+            let (s, c) = self.sin_cos_operand(q);
+            let tag = self.tag(sym);
+            self.name(s, format!("s{tag}"));
+            self.name(c, format!("c{tag}"));
+            (s, c)
         } else if k < 0 {
             let (s, c) = self.multiple(sym, -k);
             (self.neg(s), c)
@@ -573,11 +613,15 @@ impl Lower<'_> {
     }
 }
 
+/// Slots in definition order, then constants.
+fn rank(k: OperandKey) -> (u8, u64) {
+    match k {
+        OperandKey::Slot(s) => (0, u64::from(s)),
+        OperandKey::Const(c) => (1, c),
+    }
+}
+
 fn ka_gt(a: OperandKey, b: OperandKey) -> bool {
-    let rank = |k: OperandKey| match k {
-        OperandKey::Slot(s) => (0u8, u64::from(s)),
-        OperandKey::Const(c) => (1u8, c),
-    };
     rank(a) > rank(b)
 }
 

@@ -12,6 +12,7 @@
 pub mod cse;
 pub mod derivation;
 pub mod diff;
+pub mod emit;
 pub mod eval;
 pub mod evaluation;
 pub mod expr;

@@ -51,6 +51,17 @@ enum Command {
         #[arg(long, value_enum, default_value_t = EvalFormat::Json)]
         format: EvalFormat,
     },
+    /// Print the generated Rust solver module (or, with --stats, its operation counts).
+    Emit {
+        #[command(flatten)]
+        problem: Problem,
+        /// The solver's name in the generated header.
+        #[arg(long, default_value = "solver")]
+        name: String,
+        /// Print the op counts of the generated functions instead of the source.
+        #[arg(long)]
+        stats: bool,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -111,6 +122,19 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                     .unwrap_or_default(),
             };
             writeln!(out, "{text}")?;
+        }
+        Command::Emit { problem, name, stats } => {
+            let d = derive(&mut graph, &problem)?;
+            if stats {
+                out.write_all(kinsym::emit::stats(&mut graph, &d)?.as_bytes())?;
+            } else {
+                let source = format!(
+                    "kinsym emit --robot {} --objective {}",
+                    problem.robot, problem.objective
+                );
+                let (text, _) = kinsym::emit::emit_rust(&mut graph, &d, &name, &source)?;
+                out.write_all(text.as_bytes())?;
+            }
         }
     }
     Ok(())

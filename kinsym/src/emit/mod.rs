@@ -1,0 +1,533 @@
+//! Code generation: a derivation as a formatted, branch-free Rust module.
+//!
+//! [`Kernels`] lowers the quantities a solver needs to straight-line programs
+//! ([`crate::cse`]): J, g, G, J_e, and q̇ = J_e⁻¹[ẋ; 0] by Cramer's rule — the numerators
+//! Σⱼ ẋⱼ·C_ji from the cofactors of J_e's task rows, and det J_e — so that the hot function is
+//! a fixed sequence of arithmetic with one `sin_cos` per joint. For each kernel the raw DAG and
+//! the display forms (angle sums contracted, common factors out) are both lowered and the
+//! cheaper program is kept. [`emit_rust`] turns the kernels into a module (tokens built with
+//! `quote`, formatted by `prettyplease`) with a safe `Solver` wrapper; the build script of
+//! `generated/`, `kinsym emit` and `#[derive(Solver)]` all go through it.
+
+mod rust;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+use crate::cse::{self, Input, OpCount, Program};
+use crate::derivation::{Derivation, DerivationError};
+use crate::expr::{ExprId, Graph, SymbolId};
+use crate::kinematics::{Chain, KinematicsError, Task};
+use crate::matrix::Minors;
+use crate::objective::{Objective, ObjectiveError};
+
+/// What to generate: a robot, a task, an objective and the solver's name.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// The module / type name of the solver (a Rust identifier).
+    pub name: String,
+    /// A preset name, a `.toml` spec or a `.urdf` file (relative to the spec's directory).
+    pub robot: String,
+    /// The task; the robot's own when absent.
+    #[serde(default, deserialize_with = "task_from_name")]
+    pub task: Option<Task>,
+    /// The objective (see [`Objective::parse`]).
+    pub objective: String,
+    /// URDF base link.
+    #[serde(default)]
+    pub base: Option<String>,
+    /// URDF tip link.
+    #[serde(default)]
+    pub tip: Option<String>,
+}
+
+fn task_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Task>, D::Error> {
+    let name: Option<String> = serde::Deserialize::deserialize(d)?;
+    match name {
+        None => Ok(None),
+        Some(n) => Task::from_name(&n)
+            .map(Some)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown task '{n}'"))),
+    }
+}
+
+/// Why code could not be generated.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EmitError {
+    /// The robot could not be loaded.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// The objective is malformed.
+    #[error(transparent)]
+    Objective(#[from] ObjectiveError),
+    /// The derivation failed (no redundancy, constant objective…).
+    #[error(transparent)]
+    Derivation(#[from] DerivationError),
+    /// An expression uses a symbol without a value (a symbolic link length).
+    #[error(transparent)]
+    Lower(#[from] cse::LowerError),
+    /// The solver name is not a Rust identifier.
+    #[error("solver name '{0}' is not a Rust identifier")]
+    Name(String),
+    /// A spec file is malformed.
+    #[error("{file}: {message}")]
+    Spec {
+        /// The file.
+        file: String,
+        /// What is wrong, with line and column.
+        message: String,
+    },
+    /// Reading a spec or writing a module failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The generated tokens did not parse (a bug in the emitter).
+    #[error("internal error: generated code does not parse: {0}")]
+    Syntax(String),
+}
+
+/// The straight-line programs of one solver.
+#[derive(Clone, Debug)]
+pub struct Kernels {
+    /// n.
+    pub dof: usize,
+    /// m.
+    pub task_dim: usize,
+    /// q, xdot → Cramer numerators (n), det J_e, and the Hadamard bound Π‖row of J_e‖.
+    pub qdot: Program,
+    /// q → J, row by row.
+    pub jacobian: Program,
+    /// q → g.
+    pub objective: Program,
+    /// q → G (r entries).
+    pub constraint: Program,
+    /// q → J_e, row by row.
+    pub extended_jacobian: Program,
+}
+
+/// The symbols `xdot1 … xdotm` standing for the task velocity.
+fn xdot_symbols(graph: &mut Graph, m: usize) -> Vec<SymbolId> {
+    (1..=m).map(|j| graph.symbol_id(&format!("xdot{j}"))).collect()
+}
+
+/// q̇ numerators by Cramer's rule: N_i = Σ_{j<m} ẋ_j·C_ji, where C_ji = (−1)^(i+j)·M_ji is the
+/// cofactor of J_e for task row j and column i (the right-hand side [ẋ; 0] is zero in the
+/// constraint rows). Then q̇_i = N_i / det J_e.
+pub fn cramer_numerators(graph: &mut Graph, je: &[Vec<ExprId>], xdot: &[ExprId]) -> Vec<ExprId> {
+    let n = je.len();
+    let mut terms: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+    for (j, &xd) in xdot.iter().enumerate() {
+        let rows: Vec<Vec<ExprId>> =
+            je.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, r)| r.clone()).collect();
+        let mut minors = Minors::new(rows);
+        for (i, t) in terms.iter_mut().enumerate() {
+            let cols: Vec<usize> = (0..n).filter(|&c| c != i).collect();
+            let m = minors.minor(graph, &cols);
+            let signed = if (i + j) % 2 == 0 { m } else { graph.neg(m) };
+            t.push(graph.mul(&[xd, signed]));
+        }
+    }
+    terms.iter().map(|t| graph.add(t)).collect()
+}
+
+/// √(Σ rowᵢ²) products: Hadamard's bound on |det J_e|, the scale for a relative determinant.
+fn hadamard(graph: &mut Graph, je: &[Vec<ExprId>]) -> ExprId {
+    let norms: Vec<ExprId> = je
+        .iter()
+        .map(|row| {
+            let sq = crate::matrix::dot(graph, row, row);
+            graph.sqrt(sq)
+        })
+        .collect();
+    graph.mul(&norms)
+}
+
+/// `entries` as built or in display form (angle sums contracted, common factors out),
+/// whichever lowers to the cheaper program, with that program.
+fn cheaper_entries(
+    graph: &mut Graph,
+    inputs: &[Input],
+    entries: &[ExprId],
+) -> Result<(Vec<ExprId>, Program), EmitError> {
+    let raw = cse::lower(graph, inputs.to_vec(), entries)?;
+    // Display forms are worth trying only while the expansion stays small.
+    const TIDY_TERMS: usize = 400;
+    let tidy: Option<Vec<ExprId>> = entries
+        .iter()
+        .map(|&e| crate::simplify::display_with_limit(graph, e, TIDY_TERMS).ok())
+        .collect();
+    if let Some(tidy) = tidy {
+        let p = cse::lower(graph, inputs.to_vec(), &tidy)?;
+        if cost(&p) < cost(&raw) {
+            return Ok((tidy, p));
+        }
+    }
+    Ok((entries.to_vec(), raw))
+}
+
+/// The weighted cost used to choose between programs (a division or a function call counts as
+/// several multiplications).
+fn cost(p: &Program) -> usize {
+    let c = p.op_count();
+    c.adds + c.muls + c.negs + 8 * c.divs + 20 * (c.sin_cos + c.funcs)
+}
+
+impl Kernels {
+    /// Lowers the quantities of a derivation.
+    pub fn new(graph: &mut Graph, d: &Derivation) -> Result<Kernels, EmitError> {
+        let (n, m) = (d.model.dof(), d.model.task_dim());
+        let q = Input { name: "q".into(), symbols: d.model.joints.clone() };
+        let xd_syms = xdot_symbols(graph, m);
+        let xd = Input { name: "xdot".into(), symbols: xd_syms.clone() };
+        let xd_exprs: Vec<ExprId> = xd_syms.iter().map(|&s| graph.sym(s)).collect();
+        let qs = [q.clone()];
+        // J_e's entries in their cheaper form; q̇ is built on top of them (Cramer's minors of
+        // the chosen entries, never expanded), so both gains add up.
+        let je_flat: Vec<ExprId> = d.extension.extended_jacobian.iter().flatten().copied().collect();
+        let (je_entries, extended_jacobian) = cheaper_entries(graph, &qs, &je_flat)?;
+        let je: Vec<Vec<ExprId>> = je_entries.chunks(n).map(<[ExprId]>::to_vec).collect();
+        let mut qdot_out = cramer_numerators(graph, &je, &xd_exprs);
+        qdot_out.push(crate::matrix::det(graph, &je));
+        qdot_out.push(hadamard(graph, &je));
+        let qdot = cse::lower(graph, vec![q.clone(), xd], &qdot_out)?;
+        let jac: Vec<ExprId> = d.model.jacobian.iter().flatten().copied().collect();
+        let (_, jacobian) = cheaper_entries(graph, &qs, &jac)?;
+        let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
+        let (_, constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
+        Ok(Kernels {
+            dof: n,
+            task_dim: m,
+            qdot,
+            jacobian,
+            objective,
+            constraint,
+            extended_jacobian,
+        })
+    }
+
+    /// The cost of q̇: the program plus the final reciprocal of det J_e and n products.
+    pub fn qdot_op_count(&self) -> OpCount {
+        // The Hadamard bound is only for the safe wrapper; count it separately.
+        let mut c = self.qdot_core().op_count();
+        c.divs += 1;
+        c.muls += self.dof;
+        c
+    }
+
+    /// The q̇ program without the Hadamard output (what `qdot` computes).
+    fn qdot_core(&self) -> Program {
+        let mut p = self.qdot.clone();
+        p.outputs.pop();
+        cse::compact(p)
+    }
+}
+
+/// Loads the robot of a spec (paths relative to `dir`) and derives everything.
+pub fn derive_spec(
+    graph: &mut Graph,
+    spec: &SolverSpec,
+    dir: &Path,
+) -> Result<Derivation, EmitError> {
+    let robot = if spec.robot.ends_with(".toml") || spec.robot.ends_with(".urdf") {
+        dir.join(&spec.robot).to_string_lossy().into_owned()
+    } else {
+        spec.robot.clone()
+    };
+    let (chain, default_task) =
+        Chain::load(graph, &robot, spec.base.as_deref(), spec.tip.as_deref())?;
+    let model = chain.model(graph, spec.task.unwrap_or(default_task))?;
+    Ok(Derivation::new(graph, model, Objective::parse(&spec.objective)?)?)
+}
+
+/// Formats a token stream as a Rust file with prettyplease.
+pub fn format_tokens(tokens: TokenStream) -> Result<String, EmitError> {
+    let file: syn::File = syn::parse2(tokens).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    Ok(prettyplease::unparse(&file))
+}
+
+/// An unsuffixed integer literal (`3`, not `3usize`) for array lengths.
+fn int(k: usize) -> proc_macro2::Literal {
+    proc_macro2::Literal::usize_unsuffixed(k)
+}
+
+/// `#[doc = "…"]` attributes, one per line, so prettyplease prints `///` comments.
+fn doc_lines(text: &str) -> TokenStream {
+    let lines = text.lines().map(|l| format!(" {l}"));
+    quote!(#(#[doc = #lines])*)
+}
+
+fn names(prefix: &str, k: usize) -> Vec<String> {
+    (1..=k).map(|i| format!("{prefix}{i}")).collect()
+}
+
+/// A function `fn name(q: &[f64; n]) -> T` whose body is a program over q.
+fn function(
+    doc: &str,
+    name: &str,
+    n: usize,
+    p: &Program,
+    ret: TokenStream,
+    shape: &[usize],
+) -> TokenStream {
+    let q_names = names("q", n);
+    let body = rust::body(p, &[q_names]);
+    let statements = body.statements;
+    let q_pattern = &body.patterns[0];
+    let value = match shape {
+        [] => body.outputs[0].clone(),
+        [len] => {
+            let items = &body.outputs[..*len];
+            quote!([#(#items),*])
+        }
+        [rows, cols] => {
+            let rows: Vec<TokenStream> = (0..*rows)
+                .map(|i| {
+                    let items = &body.outputs[i * cols..(i + 1) * cols];
+                    quote!([#(#items),*])
+                })
+                .collect();
+            quote!([#(#rows),*])
+        }
+        _ => quote!(()),
+    };
+    let fn_name = format_ident!("{}", name);
+    let doc = doc_lines(doc);
+    let n = int(n);
+    quote! {
+        #doc
+        #[must_use]
+        pub fn #fn_name(q: &[f64; #n]) -> #ret {
+            let #q_pattern = *q;
+            #statements
+            #value
+        }
+    }
+}
+
+/// The generated module for a derivation, as formatted Rust source.
+pub fn emit_rust(
+    graph: &mut Graph,
+    d: &Derivation,
+    name: &str,
+    source: &str,
+) -> Result<(String, OpCount), EmitError> {
+    let kernels = Kernels::new(graph, d)?;
+    let tokens = module_tokens(d, &kernels, name)?;
+    let mut text = format!(
+        "// @generated by kinsym {} from {source}. Do not edit.\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    text.push_str(&format_tokens(tokens)?);
+    Ok((text, kernels.qdot_op_count()))
+}
+
+fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream, EmitError> {
+    if syn::parse_str::<syn::Ident>(name).is_err() {
+        return Err(EmitError::Name(name.to_owned()));
+    }
+    let (n, m) = (k.dof, k.task_dim);
+    let r = n - m;
+    let model = &d.model;
+    let summary = format!(
+        "Extended-Jacobian solver `{name}`: {n} joints, task {} (m = {m}), objective `{}`, redundancy r = {r}.",
+        model.task.name(),
+        d.objective.source()
+    );
+    let qdot_doc = doc_lines(&format!(
+        "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0], by Cramer's rule, and\n\
+         det J_e.\n\n\
+         Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,\n\
+         or use [`Solver`], which does.\n\n\
+         Cost: {}.",
+        k.qdot_op_count()
+    ));
+    let summary_doc = doc_lines(&summary);
+    let q_names = names("q", n);
+    let x_names = names("xdot", m);
+    let core = k.qdot_core();
+    let body = rust::body(&core, &[q_names.clone(), x_names.clone()]);
+    let statements = body.statements;
+    let numerators = &body.outputs[..n];
+    let det = &body.outputs[n];
+    let (q_pattern, x_pattern) = (&body.patterns[0], &body.patterns[1]);
+    let qd_idents: Vec<_> = (1..=n).map(|i| format_ident!("qdot{}", i)).collect();
+    let scaled = rust::body(&k.qdot, &[q_names.clone(), x_names.clone()]);
+    let scaled_statements = scaled.statements;
+    let scaled_num = &scaled.outputs[..n];
+    let scaled_det = &scaled.outputs[n];
+    let scaled_bound = &scaled.outputs[n + 1];
+    let (q_pattern_b, x_pattern_b) = (&scaled.patterns[0], &scaled.patterns[1]);
+    let (nl, ml, rl) = (int(n), int(m), int(r));
+    let jacobian = function(
+        "The task Jacobian J (m rows of n entries).",
+        "jacobian",
+        n,
+        &k.jacobian,
+        quote!([[f64; #nl]; #ml]),
+        &[m, n],
+    );
+    let objective = function(
+        &format!("The objective g(q) = `{}`.", d.objective.source()),
+        "objective",
+        n,
+        &k.objective,
+        quote!(f64),
+        &[],
+    );
+    let constraint = function(
+        "The constraint G(q) = ∇g · n_J (Prop. 4.1; Zᵀ∇g for r > 1), zero along the solver's\ntrajectories.",
+        "constraint",
+        n,
+        &k.constraint,
+        quote!([f64; #rl]),
+        &[r],
+    );
+    let extended = function(
+        "The extended Jacobian J_e = [J; ∂G/∂q] (4.3), n rows of n entries.",
+        "extended_jacobian",
+        n,
+        &k.extended_jacobian,
+        quote!([[f64; #nl]; #nl]),
+        &[n, n],
+    );
+    let (n, m) = (nl, ml);
+    Ok(quote! {
+        #summary_doc
+        pub const SUMMARY: &str = #summary;
+        /// The number of joints n.
+        pub const DOF: usize = #n;
+        /// The task dimension m.
+        pub const TASK_DIM: usize = #m;
+
+        #qdot_doc
+        #[must_use]
+        #[inline]
+        pub fn qdot(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64) {
+            let #q_pattern = *q;
+            let #x_pattern = *xdot;
+            #statements
+            let det_je = #det;
+            let inv_det = 1.0 / det_je;
+            #(let #qd_idents = #numerators * inv_det;)*
+            ([#(#qd_idents),*], det_je)
+        }
+
+        /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
+        /// determinant relative: `det_je / bound` lies in [−1, 1].
+        #[must_use]
+        #[inline]
+        pub fn qdot_with_bound(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64, f64) {
+            let #q_pattern_b = *q;
+            let #x_pattern_b = *xdot;
+            #scaled_statements
+            let det_je = #scaled_det;
+            let inv_det = 1.0 / det_je;
+            #(let #qd_idents = #scaled_num * inv_det;)*
+            ([#(#qd_idents),*], det_je, #scaled_bound)
+        }
+
+        #jacobian
+        #objective
+        #constraint
+        #extended
+
+        /// The safe form of [`qdot`]: an error instead of a non-finite velocity.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Solver {
+            /// The smallest accepted |det J_e| relative to Hadamard's bound (in (0, 1)).
+            pub min_relative_det: f64,
+        }
+
+        impl Default for Solver {
+            fn default() -> Self {
+                Solver { min_relative_det: 1e-10 }
+            }
+        }
+
+        impl Solver {
+            /// q̇ at q for the task velocity ẋ, or why it cannot be had: a non-finite input, or
+            /// |det J_e| below `min_relative_det` times its bound (an algorithmic or kinematic
+            /// singularity).
+            pub fn solve(&self, q: &[f64; #n], xdot: &[f64; #m]) -> ::core::result::Result<[f64; #n], ::kinsym::solve::SolveError> {
+                if !q.iter().chain(xdot.iter()).all(|x| x.is_finite()) {
+                    return ::core::result::Result::Err(::kinsym::solve::SolveError::NonFinite("q or ẋ"));
+                }
+                let (qd, det, bound) = qdot_with_bound(q, xdot);
+                let relative = det.abs() / bound;
+                if !(relative > self.min_relative_det) || !qd.iter().all(|x| x.is_finite()) {
+                    return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic { det });
+                }
+                ::core::result::Result::Ok(qd)
+            }
+        }
+    })
+}
+
+/// The op-count table of `kinsym emit --stats`.
+pub fn stats(graph: &mut Graph, d: &Derivation) -> Result<String, EmitError> {
+    let k = Kernels::new(graph, d)?;
+    let mut s = String::new();
+    let _ = writeln!(s, "qdot:              {}", k.qdot_op_count());
+    let _ = writeln!(s, "jacobian:          {}", k.jacobian.op_count());
+    let _ = writeln!(s, "objective:         {}", k.objective.op_count());
+    let _ = writeln!(s, "constraint:        {}", k.constraint.op_count());
+    let _ = writeln!(s, "extended_jacobian: {}", k.extended_jacobian.op_count());
+    Ok(s)
+}
+
+/// Reads every `*.toml` solver spec in `spec_dir` and writes `<name>.rs` for each into
+/// `out_dir`, only where the contents changed (so cargo does not rebuild needlessly). Returns
+/// the solver names in file-name order. The build script of `generated/` calls this.
+pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, EmitError> {
+    let io = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| EmitError::Io { path, source }
+    };
+    let mut files: Vec<_> = std::fs::read_dir(spec_dir)
+        .map_err(io(spec_dir))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let mut names = Vec::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).map_err(io(&file))?;
+        let shown = format!(
+            "{}/{}",
+            spec_dir.file_name().map(|f| f.to_string_lossy()).unwrap_or_default(),
+            file.file_name().map(|f| f.to_string_lossy()).unwrap_or_default()
+        );
+        let spec: SolverSpec = toml::from_str(&text).map_err(|e| EmitError::Spec {
+            file: shown.clone(),
+            message: e.message().to_owned() + &location(&text, e.span()),
+        })?;
+        let mut graph = Graph::new();
+        let d = derive_spec(&mut graph, &spec, spec_dir)?;
+        let (source, _) = emit_rust(&mut graph, &d, &spec.name, &shown)?;
+        let target = out_dir.join(format!("{}.rs", spec.name));
+        let unchanged = std::fs::read_to_string(&target).is_ok_and(|old| old == source);
+        if !unchanged {
+            std::fs::write(&target, source).map_err(io(&target))?;
+        }
+        names.push(spec.name);
+    }
+    Ok(names)
+}
+
+/// ` at line L, column C` for a byte span of `text`.
+fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    let Some(span) = span else { return String::new() };
+    let before = &text[..span.start.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    format!(" at line {line}, column {column}")
+}
