@@ -1,6 +1,8 @@
 //! Integration tests of the kinsym workspace: one binary whose modules mirror the library, so
 //! that linking stays cheap.
 
+mod codegen;
 mod derivation;
+mod derive;
 mod display;
 mod symbolic;

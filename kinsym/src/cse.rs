@@ -221,6 +221,18 @@ fn key(o: Operand) -> OperandKey {
 /// Lowers `outputs` of `graph` to a program reading the given input arrays (name and symbols).
 /// Every symbol the outputs use must be an input entry or `pi`.
 pub fn lower(graph: &Graph, inputs: Vec<Input>, outputs: &[ExprId]) -> Result<Program, LowerError> {
+    lower_with_lets(graph, inputs, &[], outputs)
+}
+
+/// [`lower`] where some symbols are `let`-bound: each stands for its expression, computed once.
+/// Reverse-mode gradients use this to keep an adjoint shared by all the terms it feeds, which
+/// the flattening constructors of the graph would otherwise multiply out.
+pub fn lower_with_lets(
+    graph: &Graph,
+    inputs: Vec<Input>,
+    lets: &[(SymbolId, ExprId)],
+    outputs: &[ExprId],
+) -> Result<Program, LowerError> {
     let mut lw = Lower {
         graph,
         program: Program {
@@ -240,9 +252,27 @@ pub fn lower(graph: &Graph, inputs: Vec<Input>, outputs: &[ExprId]) -> Result<Pr
             lw.input_of.insert(s, (a, i));
         }
     }
-    for id in graph.reachable(outputs) {
-        let v = lw.node(id)?;
-        lw.value.insert(id, v);
+    let bound: FxHashMap<SymbolId, ExprId> = lets.iter().copied().collect();
+    // Children (and the expressions of let-bound symbols) before parents, iteratively.
+    let mut stack: Vec<(ExprId, bool)> = outputs.iter().rev().map(|&o| (o, false)).collect();
+    while let Some((id, expanded)) = stack.pop() {
+        if lw.value.contains_key(&id) {
+            continue;
+        }
+        let let_bound = graph.as_sym(id).and_then(|s| bound.get(&s).copied());
+        if expanded {
+            let v = match let_bound {
+                Some(e) => lw.value[&e],
+                None => lw.node(id)?,
+            };
+            lw.value.insert(id, v);
+            continue;
+        }
+        stack.push((id, true));
+        match let_bound {
+            Some(e) => stack.push((e, false)),
+            None => stack.extend(graph.node(id).children().iter().map(|&c| (c, false))),
+        }
     }
     lw.program.outputs = outputs.iter().map(|o| lw.value[o]).collect();
     Ok(compact(lw.program))
@@ -478,26 +508,10 @@ impl Lower<'_> {
         Some(self.bin(b'*', Operand::Const(k), rest))
     }
 
+    /// A product. A negative power is the value of its own node (the reciprocal, computed
+    /// once), so `a/d` and `b/d` share one division.
     fn product(&mut self, factors: &[ExprId]) -> Operand {
-        // Numerator factors multiplied, negative powers collected into one division.
-        let (mut num, mut den): (Vec<ExprId>, Vec<(ExprId, i32)>) = (Vec::new(), Vec::new());
-        for &f in factors {
-            match self.graph.node(f) {
-                Node::Pow(b, n) if *n < 0 => den.push((*b, -*n)),
-                _ => num.push(f),
-            }
-        }
-        let n = self.product_of(&num);
-        if den.is_empty() {
-            return n;
-        }
-        let mut d = Operand::Const(1.0);
-        for (b, k) in den {
-            let bv = self.value[&b];
-            let p = self.power(bv, k);
-            d = self.bin(b'*', d, p);
-        }
-        self.bin(b'/', n, d)
+        self.product_of(factors)
     }
 
     fn product_of(&mut self, factors: &[ExprId]) -> Operand {

@@ -94,6 +94,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn reverse_mode_gradient_equals_forward_derivatives() {
+        let mut g = Graph::new();
+        let e =
+            crate::parse::parse(&mut g, "sin(x*y)^2*cos(x+z) + sqrt(1 + x^2*y^2)*exp(z) - x*y*z")
+                .unwrap();
+        let vars: Vec<SymbolId> = ["x", "y", "z"].iter().map(|n| g.symbol_id(n)).collect();
+        let shared = gradient_shared(&mut g, e, &vars);
+        // Substitute the bound adjoints back (later lets may use earlier ones) and compare.
+        for (i, &v) in vars.iter().enumerate() {
+            let mut entry = shared.entries[i];
+            for _ in 0..shared.lets.len() + 1 {
+                entry = g.substitute(entry, &shared.lets);
+            }
+            let forward = diff(&mut g, e, v);
+            let program_free =
+                crate::eval::evaluate(&g, entry, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
+            let reference =
+                crate::eval::evaluate(&g, forward, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
+            let (a, b) = (program_free.unwrap(), reference.unwrap());
+            assert!((a - b).abs() < 1e-13 * (1.0 + b.abs()), "∂/∂{i}: {a} vs {b}");
+        }
+    }
+
+    #[test]
     fn derivatives_of_elementary_functions() {
         let mut g = Graph::new();
         let x = g.symbol("x");
@@ -109,4 +133,110 @@ mod tests {
         let y = g.symbol_id("y");
         assert_eq!(diff(&mut g, x3, y), g.int(0));
     }
+}
+
+/// A reverse-mode gradient: the entries and the `let` bindings they refer to.
+#[derive(Clone, Debug)]
+pub struct SharedGradient {
+    /// ∂e/∂vᵢ for each variable, in terms of the bound symbols.
+    pub entries: Vec<ExprId>,
+    /// Symbols standing for adjoints, each with its expression (possibly using earlier ones).
+    pub lets: Vec<(SymbolId, ExprId)>,
+}
+
+/// All partial derivatives of `e` at once, by reverse accumulation (the adjoint method): the
+/// cost is a small multiple of the size of `e`, whatever the number of variables, where
+/// [`diff`] costs about that size per variable. Each adjoint is bound to a fresh symbol
+/// (`__adj…`) so that every term it feeds shares it; lower the result with
+/// [`crate::cse::lower_with_lets`]. For any other use, [`diff`] gives plain expressions.
+pub fn gradient_shared(graph: &mut Graph, e: ExprId, vars: &[SymbolId]) -> SharedGradient {
+    let order = graph.reachable(&[e]);
+    // Which nodes depend on a variable at all: only those receive adjoint contributions.
+    let mut depends = rustc_hash::FxHashSet::default();
+    for &id in &order {
+        let d = match graph.node(id) {
+            Node::Sym(s) => vars.contains(s),
+            n => n.children().iter().any(|c| depends.contains(c)),
+        };
+        if d {
+            depends.insert(id);
+        }
+    }
+    let one = graph.int(1);
+    let mut contributions: rustc_hash::FxHashMap<ExprId, Vec<ExprId>> = Default::default();
+    contributions.insert(e, vec![one]);
+    let mut adjoint_of_symbol: rustc_hash::FxHashMap<SymbolId, ExprId> = Default::default();
+    let mut lets = Vec::new();
+    for &id in order.iter().rev() {
+        let Some(parts) = contributions.remove(&id) else { continue };
+        let sum = graph.add(&parts);
+        let node = graph.node(id).clone();
+        // Bind non-trivial adjoints that feed several children, so they are computed once.
+        let feeds = node.children().iter().filter(|c| depends.contains(c)).count();
+        let adj = if feeds > 1 && !matches!(graph.node(sum), Node::Const(_) | Node::Sym(_)) {
+            // A fresh name for every binding: several sweeps over shared nodes must not collide.
+            let s = graph.symbol_id(&format!("__adj{}", graph.symbol_count()));
+            lets.push((s, sum));
+            graph.sym(s)
+        } else {
+            sum
+        };
+        let mut push = |graph: &mut Graph, child: ExprId, factors: &[ExprId]| {
+            if depends.contains(&child) {
+                let mut all = vec![adj];
+                all.extend_from_slice(factors);
+                let c = graph.mul(&all);
+                contributions.entry(child).or_default().push(c);
+            }
+        };
+        match node {
+            Node::Const(_) => {}
+            Node::Sym(s) => {
+                adjoint_of_symbol.insert(s, adj);
+            }
+            Node::Add(terms) => {
+                for &t in terms.iter() {
+                    push(graph, t, &[]);
+                }
+            }
+            Node::Mul(factors) => {
+                for (i, &f) in factors.iter().enumerate() {
+                    let others: Vec<ExprId> = factors
+                        .iter()
+                        .enumerate()
+                        .filter(|&(j, _)| j != i)
+                        .map(|(_, &x)| x)
+                        .collect();
+                    push(graph, f, &others);
+                }
+            }
+            Node::Pow(base, n) => {
+                let lower = graph.pow(base, n - 1).unwrap_or(base);
+                let k = graph.int(i64::from(n));
+                push(graph, base, &[k, lower]);
+            }
+            Node::Func(f, u) => {
+                let outer = match f {
+                    Func::Sin => graph.cos(u),
+                    Func::Cos => {
+                        let s = graph.sin(u);
+                        graph.neg(s)
+                    }
+                    Func::Sqrt => {
+                        let root = graph.sqrt(u);
+                        let inv = graph.pow(root, -1).unwrap_or(root);
+                        graph.scale_by(Rational::new(1, 2).unwrap_or(Rational::ONE), inv)
+                    }
+                    Func::Exp => graph.func(Func::Exp, u),
+                    Func::Ln => graph.pow(u, -1).unwrap_or(u),
+                    Func::Abs => graph.func(Func::Sign, u),
+                    Func::Sign => continue,
+                };
+                push(graph, u, &[outer]);
+            }
+        }
+    }
+    let zero = graph.int(0);
+    let entries = vars.iter().map(|v| adjoint_of_symbol.get(v).copied().unwrap_or(zero)).collect();
+    SharedGradient { entries, lets }
 }

@@ -56,12 +56,13 @@ pub enum ObjectiveError {
         /// The robot's number of joints.
         dof: usize,
     },
-    /// The expression does not parse, or names something unknown; `rendered` shows the caret.
+    /// The expression does not parse, or names something unknown; `rendered` is the objective
+    /// with a caret under the offending characters.
     #[error("{error}\n{rendered}")]
     Parse {
         /// The parse error.
         error: ParseError,
-        /// The error rendered under the objective text.
+        /// The objective text with a caret line under the offending characters.
         rendered: String,
     },
 }
@@ -196,7 +197,8 @@ fn build_expression(
         ))
     };
     parse::parse_with(graph, text, &mut resolve).map_err(|error| {
-        let rendered = error.render(text);
+        // The input line and the caret under it; the message itself is `error`.
+        let rendered = error.render(text).lines().skip(1).collect::<Vec<_>>().join("\n");
         ObjectiveError::Parse { error, rendered }
     })
 }

@@ -181,6 +181,96 @@ fn cost(p: &Program) -> usize {
     c.adds + c.muls + c.negs + 8 * c.divs + 20 * (c.sin_cos + c.funcs)
 }
 
+/// Solves `A x = b` for a small symmetric positive-definite `A` of expressions without
+/// branches: by the adjugate for m ≤ 2, by Cholesky (no pivoting needed for SPD) otherwise.
+fn solve_spd(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<ExprId> {
+    let m = a.len();
+    if m <= 2 {
+        return solve_small(graph, a, b);
+    }
+    let mut l = vec![vec![graph.int(0); m]; m];
+    let mut inv_diag = vec![graph.int(0); m];
+    for j in 0..m {
+        let sq: Vec<ExprId> = (0..j).map(|k| graph.pow(l[j][k], 2).unwrap_or(l[j][k])).collect();
+        let sq = graph.add(&sq);
+        let d = graph.sub(a[j][j], sq);
+        l[j][j] = graph.sqrt(d);
+        inv_diag[j] = graph.pow(l[j][j], -1).unwrap_or(l[j][j]);
+        for i in j + 1..m {
+            let dot: Vec<ExprId> = (0..j).map(|k| graph.mul(&[l[i][k], l[j][k]])).collect();
+            let dot = graph.add(&dot);
+            let num = graph.sub(a[i][j], dot);
+            l[i][j] = graph.mul(&[num, inv_diag[j]]);
+        }
+    }
+    // L u = b, then Lᵀ x = u.
+    let mut u = vec![graph.int(0); m];
+    for i in 0..m {
+        let dot: Vec<ExprId> = (0..i).map(|k| graph.mul(&[l[i][k], u[k]])).collect();
+        let dot = graph.add(&dot);
+        let num = graph.sub(b[i], dot);
+        u[i] = graph.mul(&[num, inv_diag[i]]);
+    }
+    let mut x = vec![graph.int(0); m];
+    for i in (0..m).rev() {
+        let dot: Vec<ExprId> = (i + 1..m).map(|k| graph.mul(&[l[k][i], x[k]])).collect();
+        let dot = graph.add(&dot);
+        let num = graph.sub(u[i], dot);
+        x[i] = graph.mul(&[num, inv_diag[i]]);
+    }
+    x
+}
+
+/// Solves a small linear system by Cramer's rule: x_i = det(A with column i = b) / det A.
+fn solve_small(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<ExprId> {
+    let det = crate::matrix::det(graph, a);
+    let inv = graph.pow(det, -1).unwrap_or(det);
+    (0..a.len())
+        .map(|i| {
+            let replaced: Vec<Vec<ExprId>> = a
+                .iter()
+                .zip(b)
+                .map(|(row, &bi)| {
+                    let mut r = row.clone();
+                    r[i] = bi;
+                    r
+                })
+                .collect();
+            let num = crate::matrix::det(graph, &replaced);
+            graph.mul(&[num, inv])
+        })
+        .collect()
+}
+
+/// (5.2)–(5.3) generalised to r ≥ 1: q̇ = y − Z (∂G Z)⁻¹ ∂G y with y = Jᵀ (JJᵀ)⁻¹ ẋ.
+fn generalized_inverse_qdot(
+    graph: &mut Graph,
+    j: &[Vec<ExprId>],
+    z: &[Vec<ExprId>],
+    dg: &[Vec<ExprId>],
+    xdot: &[ExprId],
+) -> Vec<ExprId> {
+    let jt = crate::matrix::transpose(j);
+    let a = crate::matrix::mat_mul(graph, j, &jt);
+    let w = solve_spd(graph, &a, xdot);
+    let y: Vec<ExprId> = jt.iter().map(|row| crate::matrix::dot(graph, row, &w)).collect();
+    // z holds the columns of Z.
+    let b: Vec<Vec<ExprId>> = dg
+        .iter()
+        .map(|g| z.iter().map(|col| crate::matrix::dot(graph, g, col)).collect())
+        .collect();
+    let c: Vec<ExprId> = dg.iter().map(|g| crate::matrix::dot(graph, g, &y)).collect();
+    let v = solve_small(graph, &b, &c);
+    (0..y.len())
+        .map(|i| {
+            let zv: Vec<ExprId> =
+                z.iter().zip(&v).map(|(col, &vk)| graph.mul(&[col[i], vk])).collect();
+            let zv = graph.add(&zv);
+            graph.sub(y[i], zv)
+        })
+        .collect()
+}
+
 impl Kernels {
     /// Lowers the quantities of a derivation.
     pub fn new(graph: &mut Graph, d: &Derivation) -> Result<Kernels, EmitError> {
@@ -190,19 +280,65 @@ impl Kernels {
         let xd = Input { name: "xdot".into(), symbols: xd_syms.clone() };
         let xd_exprs: Vec<ExprId> = xd_syms.iter().map(|&s| graph.sym(s)).collect();
         let qs = [q.clone()];
-        // J_e's entries in their cheaper form; q̇ is built on top of them (Cramer's minors of
-        // the chosen entries, never expanded), so both gains add up.
-        let je_flat: Vec<ExprId> = d.extension.extended_jacobian.iter().flatten().copied().collect();
-        let (je_entries, extended_jacobian) = cheaper_entries(graph, &qs, &je_flat)?;
-        let je: Vec<Vec<ExprId>> = je_entries.chunks(n).map(<[ExprId]>::to_vec).collect();
-        let mut qdot_out = cramer_numerators(graph, &je, &xd_exprs);
-        qdot_out.push(crate::matrix::det(graph, &je));
-        qdot_out.push(hadamard(graph, &je));
-        let qdot = cse::lower(graph, vec![q.clone(), xd], &qdot_out)?;
-        let jac: Vec<ExprId> = d.model.jacobian.iter().flatten().copied().collect();
-        let (_, jacobian) = cheaper_entries(graph, &qs, &jac)?;
+        let jac_flat: Vec<ExprId> = d.model.jacobian.iter().flatten().copied().collect();
+        let (jac_entries, jacobian) = cheaper_entries(graph, &qs, &jac_flat)?;
+        let jac: Vec<Vec<ExprId>> = jac_entries.chunks(n).map(<[ExprId]>::to_vec).collect();
+        // ∂G/∂q two ways: forward derivatives in their cheaper form, or one reverse sweep per
+        // constraint with shared adjoints.
+        let dg_flat: Vec<ExprId> = d.extension.constraint_grad.iter().flatten().copied().collect();
+        let (dg_forward, _) = cheaper_entries(graph, &qs, &dg_flat)?;
+        let mut reverse_rows = Vec::new();
+        let mut lets = Vec::new();
+        for &c in &d.extension.constraint {
+            let sg = crate::diff::gradient_shared(graph, c, &d.model.joints);
+            reverse_rows.extend(sg.entries);
+            lets.extend(sg.lets);
+        }
+        let z = d.null_space.columns();
+        let mut best: Option<Program> = None;
+        let mut best_je: Option<Program> = None;
+        for (dg_flat, lets) in [(dg_forward, Vec::new()), (reverse_rows, lets)] {
+            let dg: Vec<Vec<ExprId>> = dg_flat.chunks(n).map(<[ExprId]>::to_vec).collect();
+            let je: Vec<Vec<ExprId>> = jac.iter().chain(&dg).cloned().collect();
+            let je_flat: Vec<ExprId> = je.iter().flatten().copied().collect();
+            let je_program = cse::lower_with_lets(graph, qs.to_vec(), &lets, &je_flat)?;
+            if best_je.as_ref().is_none_or(|b| cost(&je_program) < cost(b)) {
+                best_je = Some(je_program);
+            }
+            // det J_e: for r = 1 it is (−1)^(n+1) ∂G·n_J (Prop. 4.2), otherwise by minors.
+            let det = if z.len() == 1 {
+                let dot = crate::matrix::dot(graph, &dg[0], &z[0]);
+                if n % 2 == 1 {
+                    dot
+                } else {
+                    graph.neg(dot)
+                }
+            } else {
+                crate::matrix::det(graph, &je)
+            };
+            let bound = hadamard(graph, &je);
+            // q̇ two ways: Cramer on J_e, or the generalised-inverse form; both branch-free.
+            let det_inv = graph.pow(det, -1).unwrap_or(det);
+            let cramer: Vec<ExprId> = cramer_numerators(graph, &je, &xd_exprs)
+                .into_iter()
+                .map(|num| graph.mul(&[num, det_inv]))
+                .collect();
+            let geninv = generalized_inverse_qdot(graph, &jac, &z, &dg, &xd_exprs);
+            for mut outputs in [cramer, geninv] {
+                outputs.push(det);
+                outputs.push(bound);
+                let p = cse::lower_with_lets(graph, vec![q.clone(), xd.clone()], &lets, &outputs)?;
+                if best.as_ref().is_none_or(|b| cost(&p) < cost(b)) {
+                    best = Some(p);
+                }
+            }
+        }
+        let qdot = best.ok_or_else(|| EmitError::Syntax("no q̇ program".into()))?;
+        let extended_jacobian =
+            best_je.ok_or_else(|| EmitError::Syntax("no J_e program".into()))?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
         let (_, constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
+        let _ = jac_entries;
         Ok(Kernels {
             dof: n,
             task_dim: m,
@@ -214,13 +350,9 @@ impl Kernels {
         })
     }
 
-    /// The cost of q̇: the program plus the final reciprocal of det J_e and n products.
+    /// The cost of q̇ (the `qdot` function: q̇ and det J_e, without the Hadamard bound).
     pub fn qdot_op_count(&self) -> OpCount {
-        // The Hadamard bound is only for the safe wrapper; count it separately.
-        let mut c = self.qdot_core().op_count();
-        c.divs += 1;
-        c.muls += self.dof;
-        c
+        self.qdot_core().op_count()
     }
 
     /// The q̇ program without the Hadamard output (what `qdot` computes).
@@ -330,6 +462,16 @@ pub fn emit_rust(
     Ok((text, kernels.qdot_op_count()))
 }
 
+/// The generated items (consts, kernels, `Solver`) as unformatted tokens, for the derive macro.
+pub fn solver_tokens(
+    graph: &mut Graph,
+    d: &Derivation,
+    name: &str,
+) -> Result<TokenStream, EmitError> {
+    let kernels = Kernels::new(graph, d)?;
+    module_tokens(d, &kernels, name)
+}
+
 fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream, EmitError> {
     if syn::parse_str::<syn::Ident>(name).is_err() {
         return Err(EmitError::Name(name.to_owned()));
@@ -343,8 +485,8 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         d.objective.source()
     );
     let qdot_doc = doc_lines(&format!(
-        "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0], by Cramer's rule, and\n\
-         det J_e.\n\n\
+        "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0] — by Cramer's rule or by\n\
+         the generalised-inverse form (5.2)–(5.3), whichever is cheaper — and det J_e.\n\n\
          Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,\n\
          or use [`Solver`], which does.\n\n\
          Cost: {}.",
@@ -356,7 +498,7 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
     let core = k.qdot_core();
     let body = rust::body(&core, &[q_names.clone(), x_names.clone()]);
     let statements = body.statements;
-    let numerators = &body.outputs[..n];
+    let qdot_values = &body.outputs[..n];
     let det = &body.outputs[n];
     let (q_pattern, x_pattern) = (&body.patterns[0], &body.patterns[1]);
     let qd_idents: Vec<_> = (1..=n).map(|i| format_ident!("qdot{}", i)).collect();
@@ -399,7 +541,28 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         quote!([[f64; #nl]; #nl]),
         &[n, n],
     );
+    // Small kernels are worth inlining into the caller; large ones are not, and an inlined
+    // large one would be compiled (with debug info) again in every crate that calls it.
+    let small = k.qdot.instrs.len() <= 300;
+    let inline = if small { quote!(#[inline]) } else { quote!() };
     let (n, m) = (nl, ml);
+    // Small kernels get their own body without the bound (the fastest path); a large one
+    // forwards to `qdot_with_bound`, whose extra n square roots cost little next to it, so
+    // the source is not doubled.
+    let qdot_body = if small {
+        quote! {
+            let #q_pattern = *q;
+            let #x_pattern = *xdot;
+            #statements
+            #(let #qd_idents = #qdot_values;)*
+            ([#(#qd_idents),*], #det)
+        }
+    } else {
+        quote! {
+            let (qdot, det_je, _bound) = qdot_with_bound(q, xdot);
+            (qdot, det_je)
+        }
+    };
     Ok(quote! {
         #summary_doc
         pub const SUMMARY: &str = #summary;
@@ -410,29 +573,21 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
 
         #qdot_doc
         #[must_use]
-        #[inline]
+        #inline
         pub fn qdot(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64) {
-            let #q_pattern = *q;
-            let #x_pattern = *xdot;
-            #statements
-            let det_je = #det;
-            let inv_det = 1.0 / det_je;
-            #(let #qd_idents = #numerators * inv_det;)*
-            ([#(#qd_idents),*], det_je)
+            #qdot_body
         }
 
         /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
         /// determinant relative: `det_je / bound` lies in [−1, 1].
         #[must_use]
-        #[inline]
+        #inline
         pub fn qdot_with_bound(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64, f64) {
             let #q_pattern_b = *q;
             let #x_pattern_b = *xdot;
             #scaled_statements
-            let det_je = #scaled_det;
-            let inv_det = 1.0 / det_je;
-            #(let #qd_idents = #scaled_num * inv_det;)*
-            ([#(#qd_idents),*], det_je, #scaled_bound)
+            #(let #qd_idents = #scaled_num;)*
+            ([#(#qd_idents),*], #scaled_det, #scaled_bound)
         }
 
         #jacobian
@@ -482,6 +637,11 @@ pub fn stats(graph: &mut Graph, d: &Derivation) -> Result<String, EmitError> {
     let _ = writeln!(s, "constraint:        {}", k.constraint.op_count());
     let _ = writeln!(s, "extended_jacobian: {}", k.extended_jacobian.op_count());
     Ok(s)
+}
+
+/// Reads a solver spec from TOML text (see [`SolverSpec`]); the message has line and column.
+pub fn parse_spec(text: &str) -> Result<SolverSpec, String> {
+    toml::from_str(text).map_err(|e| e.message().to_owned() + &location(text, e.span()))
 }
 
 /// Reads every `*.toml` solver spec in `spec_dir` and writes `<name>.rs` for each into

@@ -1,0 +1,60 @@
+//! `#[kinsym(robot = "…", objective = "…", task = "…", base = "…", tip = "…")]`, with the span
+//! of every value kept for error messages.
+
+use syn::{DeriveInput, LitStr};
+
+/// The parsed attribute.
+pub struct Attrs {
+    pub robot: LitStr,
+    pub objective: LitStr,
+    pub task: Option<LitStr>,
+    pub base: Option<LitStr>,
+    pub tip: Option<LitStr>,
+}
+
+/// Reads the `kinsym` attributes of the input, collecting every error.
+pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
+    let (mut robot, mut objective, mut task, mut base, mut tip) = (None, None, None, None, None);
+    let mut errors: Option<syn::Error> = None;
+    let mut push = |e: syn::Error| match &mut errors {
+        Some(all) => all.combine(e),
+        None => errors = Some(e),
+    };
+    for a in input.attrs.iter().filter(|a| a.path().is_ident("kinsym")) {
+        let result = a.parse_nested_meta(|meta| {
+            let slot = if meta.path.is_ident("robot") {
+                &mut robot
+            } else if meta.path.is_ident("objective") {
+                &mut objective
+            } else if meta.path.is_ident("task") {
+                &mut task
+            } else if meta.path.is_ident("base") {
+                &mut base
+            } else if meta.path.is_ident("tip") {
+                &mut tip
+            } else {
+                return Err(meta.error(
+                    "unknown kinsym attribute; expected robot, objective, task, base or tip",
+                ));
+            };
+            *slot = Some(meta.value()?.parse::<LitStr>()?);
+            Ok(())
+        });
+        if let Err(e) = result {
+            push(e);
+        }
+    }
+    if robot.is_none() {
+        push(syn::Error::new_spanned(&input.ident, "missing #[kinsym(robot = \"…\")]"));
+    }
+    if objective.is_none() {
+        push(syn::Error::new_spanned(&input.ident, "missing #[kinsym(objective = \"…\")]"));
+    }
+    if let Some(e) = errors {
+        return Err(e);
+    }
+    match (robot, objective) {
+        (Some(robot), Some(objective)) => Ok(Attrs { robot, objective, task, base, tip }),
+        _ => Err(syn::Error::new_spanned(&input.ident, "missing kinsym attributes")),
+    }
+}

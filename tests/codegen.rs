@@ -1,0 +1,223 @@
+//! The generated solvers against the interpreter: every output of every module of `generated/`
+//! equals the evaluation of the same derivation by kinsym's tape at 10 000 random
+//! configurations; the hot functions contain no branch, loop or panic; emission is
+//! deterministic; and the planar solvers' sources are snapshotted for review.
+
+use std::path::Path;
+
+use kinsym::emit::{self, SolverSpec};
+use kinsym::evaluation::Evaluator;
+use kinsym::Graph;
+use syn::visit::Visit;
+
+/// A small deterministic generator (xorshift), so failures reproduce.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
+fn spec(name: &str) -> SolverSpec {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+    toml_spec(&text)
+}
+
+fn toml_spec(text: &str) -> SolverSpec {
+    // The specs are TOML; kinsym's emitter reads them with serde.
+    kinsym::emit::parse_spec(text).unwrap()
+}
+
+fn evaluator(name: &str) -> (Graph, Evaluator) {
+    let mut g = Graph::new();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+    let d = emit::derive_spec(&mut g, &spec(name), &dir).unwrap();
+    let ev = Evaluator::new(&g, &d, &[]).unwrap();
+    (g, ev)
+}
+
+/// `|a − b| ≤ tol · scale`.
+#[track_caller]
+fn check(what: &str, a: f64, b: f64, scale: f64, tol: f64) {
+    assert!((a - b).abs() <= tol * scale, "{what}: {a} vs {b} (scale {scale})");
+}
+
+/// Compares one generated module with the interpreter at 10 000 configurations.
+macro_rules! equivalence {
+    ($test:ident, $module:ident, $n:literal, $m:literal) => {
+        #[test]
+        fn $test() {
+            use generated::$module as solver;
+            let (_g, ev) = evaluator(stringify!($module));
+            let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+            let mut compared = 0;
+            for _ in 0..10_000 {
+                let q: [f64; $n] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
+                let xdot: [f64; $m] = std::array::from_fn(|_| rng.range(-1.0, 1.0));
+                let e = ev.at(&q, &xdot).unwrap();
+                // Entries are sums of O(1) products: relative to the largest magnitude in the
+                // quantity, rounding differences are ~1e-15; 1e-12 leaves a wide margin.
+                let jac = solver::jacobian(&q);
+                let js = e.jacobian.amax().max(1.0);
+                for i in 0..$m {
+                    for j in 0..$n {
+                        check("J", jac[i][j], e.jacobian[(i, j)], js, 1e-12);
+                    }
+                }
+                let je = solver::extended_jacobian(&q);
+                let jes = e.extended_jacobian.amax().max(1.0);
+                for i in 0..$n {
+                    for j in 0..$n {
+                        check("J_e", je[i][j], e.extended_jacobian[(i, j)], jes, 1e-12);
+                    }
+                }
+                let gc = solver::constraint(&q);
+                for (k, &v) in gc.iter().enumerate() {
+                    check("G", v, e.constraint[k], e.constraint_grad.amax().max(1.0), 1e-12);
+                }
+                check("g", solver::objective(&q), e.g, e.g.abs().max(1.0), 1e-12);
+                let (qd, det) = solver::qdot(&q, &xdot);
+                // det J_e is a sum of n-fold products of entries: scale by Hadamard's bound.
+                let (_, _, bound) = solver::qdot_with_bound(&q, &xdot);
+                check("det J_e", det, e.det_je, bound, 1e-12);
+                // q̇ only away from singularities, where both solves are well conditioned:
+                // the error of either is then ≲ cond(J_e)·ε, and cond ≤ n/(relative det).
+                let relative = det.abs() / bound;
+                if relative < 1e-3 {
+                    continue;
+                }
+                let reference = e.qdot["extended_jacobian"].as_ref().unwrap();
+                let scale = reference.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+                for i in 0..$n {
+                    check("q̇", qd[i], reference[i], scale, 1e-12 / relative);
+                }
+                compared += 1;
+            }
+            assert!(compared > 5_000, "only {compared} non-singular samples");
+        }
+    };
+}
+
+equivalence!(planar3r_sin_sq_matches_the_interpreter, planar3r_sin_sq, 3, 2);
+equivalence!(planar3r_manipulability_matches_the_interpreter, planar3r_manipulability, 3, 2);
+equivalence!(planar4r_sin_sq_matches_the_interpreter, planar4r_sin_sq, 4, 2);
+equivalence!(wrist4_manipulability_matches_the_interpreter, wrist4_manipulability, 4, 3);
+equivalence!(iiwa7_joint_centering_matches_the_interpreter, iiwa7_joint_centering, 7, 6);
+
+#[test]
+fn safe_wrapper_rejects_singularities_and_non_finite_input() {
+    use generated::planar3r_sin_sq::{qdot, Solver};
+    let solver = Solver::default();
+    assert!(solver.solve(&[0.1, f64::NAN, 0.2], &[0.1, 0.0]).is_err());
+    // Stretched out (q2 = q3 = 0): a kinematic singularity, det J_e = 0.
+    let (_, det) = qdot(&[0.3, 0.0, 0.0], &[0.1, 0.2]);
+    assert!(det.abs() < 1e-12);
+    assert!(solver.solve(&[0.3, 0.0, 0.0], &[0.1, 0.2]).is_err());
+    // An ordinary configuration on the q2 = q3 branch.
+    let qd = solver.solve(&[0.3, 0.8, 0.8], &[0.1, 0.2]).unwrap();
+    assert!(qd.iter().all(|x| x.is_finite()));
+}
+
+/// Finds anything in a function body that can branch, loop or panic.
+#[derive(Default)]
+struct Forbidden(Vec<String>);
+
+impl<'ast> Visit<'ast> for Forbidden {
+    fn visit_expr(&mut self, e: &'ast syn::Expr) {
+        let bad = match e {
+            syn::Expr::If(_) => Some("if"),
+            syn::Expr::Match(_) => Some("match"),
+            syn::Expr::Loop(_) => Some("loop"),
+            syn::Expr::While(_) => Some("while"),
+            syn::Expr::ForLoop(_) => Some("for"),
+            syn::Expr::Try(_) => Some("?"),
+            syn::Expr::Macro(_) => Some("macro"),
+            syn::Expr::Index(_) => Some("indexing"),
+            syn::Expr::Closure(_) => Some("closure"),
+            syn::Expr::MethodCall(m)
+                if ["unwrap", "expect"].contains(&m.method.to_string().as_str()) =>
+            {
+                Some("unwrap/expect")
+            }
+            _ => None,
+        };
+        if let Some(b) = bad {
+            self.0.push(b.to_owned());
+        }
+        syn::visit::visit_expr(self, e);
+    }
+    fn visit_macro(&mut self, m: &'ast syn::Macro) {
+        self.0.push(format!(
+            "macro {}",
+            m.path.segments.last().map(|s| s.ident.to_string()).unwrap_or_default()
+        ));
+    }
+}
+
+const HOT: [&str; 6] =
+    ["qdot", "qdot_with_bound", "jacobian", "objective", "constraint", "extended_jacobian"];
+
+fn emitted(name: &str) -> String {
+    let mut g = Graph::new();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+    let s = spec(name);
+    let d = emit::derive_spec(&mut g, &s, &dir).unwrap();
+    emit::emit_rust(&mut g, &d, &s.name, &format!("robots/{name}.toml")).unwrap().0
+}
+
+const SOLVERS: [&str; 5] = [
+    "planar3r_sin_sq",
+    "planar3r_manipulability",
+    "planar4r_sin_sq",
+    "wrist4_manipulability",
+    "iiwa7_joint_centering",
+];
+
+#[test]
+fn hot_functions_are_branch_free() {
+    for name in SOLVERS {
+        let file = syn::parse_file(&emitted(name)).unwrap();
+        let mut found = 0;
+        for item in &file.items {
+            let syn::Item::Fn(f) = item else { continue };
+            if !HOT.contains(&f.sig.ident.to_string().as_str()) {
+                continue;
+            }
+            found += 1;
+            let mut v = Forbidden::default();
+            v.visit_block(&f.block);
+            assert!(v.0.is_empty(), "{name}::{}: {:?}", f.sig.ident, v.0);
+        }
+        assert_eq!(found, HOT.len(), "{name}: hot functions missing");
+    }
+    // The checker itself finds what it must.
+    let bad: syn::Block = syn::parse_quote!({
+        let x = if a { 1.0 } else { v[0] };
+        x.unwrap()
+    });
+    let mut v = Forbidden::default();
+    v.visit_block(&bad);
+    assert_eq!(v.0, ["if", "indexing", "unwrap/expect"]);
+}
+
+#[test]
+fn emission_is_deterministic() {
+    for name in ["planar3r_sin_sq", "planar4r_sin_sq"] {
+        assert_eq!(emitted(name), emitted(name), "{name}");
+    }
+}
+
+#[test]
+fn planar_sources_are_reviewable() {
+    for name in ["planar3r_sin_sq", "planar3r_manipulability", "planar4r_sin_sq"] {
+        insta::assert_snapshot!(format!("generated_{name}"), emitted(name));
+    }
+}

@@ -1,0 +1,55 @@
+//! `#[derive(Solver)]` from a user's crate: it generates the same solver as the build script
+//! (planar 3R) and a correct one for r = 2 (planar 4R), and its errors read well (trybuild).
+
+use kinsym_derive::Solver;
+
+/// The paper's Example 4.3, written as a user would.
+#[derive(Solver)]
+#[kinsym(robot = "planar:1,1,1", task = "planar-position", objective = "sin(q2)^2 + sin(q3)^2")]
+struct Planar3r;
+
+/// A planar 4R with two redundant degrees.
+#[derive(Solver)]
+#[kinsym(robot = "planar4r", objective = "sin_sq(2,3,4)")]
+struct Planar4r;
+
+#[test]
+fn derived_planar3r_equals_the_build_script_solver() {
+    let mut s = 0x1234_5678_u64;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
+    };
+    for _ in 0..1000 {
+        let q = [next(), next(), next()];
+        let xdot = [next(), next()];
+        let (a, da) = Planar3r::qdot(&q, &xdot);
+        let (b, db) = generated::planar3r_sin_sq::qdot(&q, &xdot);
+        // The same derivation and the same emitter: bit-identical results.
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(da.to_bits(), db.to_bits());
+    }
+    assert_eq!(Planar3r::DOF, 3);
+}
+
+#[test]
+fn derived_planar4r_solves_its_rows() {
+    let q = [0.3, 0.7, -0.5, 0.9];
+    let xdot = [0.2, -0.1];
+    let qd = Planar4r::solver().solve(&q, &xdot).unwrap();
+    // J_e q̇ = [ẋ; 0; 0], checked with the derived J_e (independent of how q̇ was solved).
+    let je = Planar4r::extended_jacobian(&q);
+    for (i, row) in je.iter().enumerate() {
+        let v: f64 = row.iter().zip(&qd).map(|(a, b)| a * b).sum();
+        let target = if i < 2 { xdot[i] } else { 0.0 };
+        assert!((v - target).abs() < 1e-12, "row {i}: {v}");
+    }
+}
+
+#[test]
+fn derive_errors_point_at_the_attribute() {
+    let t = trybuild::TestCases::new();
+    t.compile_fail("tests/ui/*.rs");
+}
