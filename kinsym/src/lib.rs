@@ -23,6 +23,8 @@ pub mod objective;
 pub mod parse;
 pub mod poly;
 pub mod print;
+#[cfg(feature = "cli")]
+pub mod report;
 pub mod show;
 pub mod simplify;
 pub mod solve;

@@ -303,3 +303,47 @@ fn bad_specs_name_file_line_and_column() {
         "no/such/file.toml",
     );
 }
+
+#[test]
+fn paper_writes_a_valid_report_and_overwrites_it() {
+    let dir = std::env::temp_dir().join(format!("kinsym-paper-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    for _ in 0..2 {
+        // Twice: the second run overwrites the first cleanly.
+        let (ok, stdout, err) = kinsym(&["paper", "--out", out]);
+        assert!(ok, "paper failed: {err}");
+        assert!(stdout.contains("report.md"), "{stdout}");
+    }
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    // Key findings of the sections, computed by the run.
+    assert!(md.contains("**proved**"), "Example 4.1's identity");
+    for needle in [
+        "f23",
+        "the last term's r1 r2 must be r1 r3",
+        "the 1st, 4th and 5th terms' r1 r2 must be r1 r3",
+    ] {
+        assert!(md.contains(needle), "errata list lacks {needle}");
+    }
+    assert!(md.contains("✓ correct") && md.contains("✗ misprint"));
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
+    // Every figure is well-formed XML with an <svg> root.
+    let mut figures = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "svg") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let doc = roxmltree::Document::parse(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(doc.root_element().tag_name().name(), "svg");
+            figures += 1;
+        }
+    }
+    assert!(figures >= 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn paper_reports_an_unwritable_directory() {
+    check_error(&["paper", "--out", "/proc/kinsym-cannot-write-here"], "cannot write");
+}

@@ -14,6 +14,7 @@ use kinsym::evaluation::Evaluator;
 use kinsym::show;
 use kinsym::Graph;
 
+mod paper;
 mod problem;
 
 use problem::{derive, parse_list, parse_params, Problem};
@@ -50,6 +51,12 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = EvalFormat::Json)]
         format: EvalFormat,
+    },
+    /// Reproduce the paper end to end into DIR/report.md and DIR/report.html, with figures.
+    Paper {
+        /// The output directory.
+        #[arg(long, default_value = "kinsym-paper")]
+        out: std::path::PathBuf,
     },
     /// Print the generated Rust solver module (or, with --stats, its operation counts).
     Emit {
@@ -122,6 +129,10 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                     .unwrap_or_default(),
             };
             writeln!(out, "{text}")?;
+        }
+        Command::Paper { out: dir } => {
+            let summary = paper::run(&dir)?;
+            writeln!(out, "{summary}")?;
         }
         Command::Emit { problem, name, stats } => {
             let d = derive(&mut graph, &problem)?;

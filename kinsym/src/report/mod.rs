@@ -1,0 +1,346 @@
+//! `kinsym paper`: the paper reproduced end to end, as `report.md` and `report.html` with SVG
+//! figures.
+//!
+//! Every number and formula in the report is computed here, by the same derivation, pole
+//! analysis, solvers and code generator the rest of kinsym uses; the paper's printed
+//! expressions appear only as the inputs of comparisons whose verdicts are computed (a misprint
+//! is reported because the canonical forms differ, not because a list says so).
+
+mod doc;
+mod figures;
+
+use std::path::{Path, PathBuf};
+
+pub use doc::{Block, Section};
+
+use crate::derivation::{Derivation, NullSpace};
+use crate::expr::{ExprId, Graph};
+use crate::kinematics::Chain;
+use crate::objective::Objective;
+use crate::{matrix, parse, print, simplify};
+
+/// Why the report could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// A step of the reproduction failed.
+    #[error("{section}: {message}")]
+    Step {
+        /// The section.
+        section: String,
+        /// What failed.
+        message: String,
+    },
+    /// The output directory or a file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+fn step<E: std::fmt::Display>(section: &str) -> impl Fn(E) -> ReportError + '_ {
+    move |e| ReportError::Step { section: section.to_owned(), message: e.to_string() }
+}
+
+/// What the report found, for the terminal summary and for tests.
+#[derive(Clone, Debug, Default)]
+pub struct Summary {
+    /// The path of `report.md`.
+    pub markdown: PathBuf,
+    /// The path of `report.html`.
+    pub html: PathBuf,
+    /// The figures written.
+    pub figures: Vec<PathBuf>,
+    /// One line per finding.
+    pub findings: Vec<String>,
+}
+
+/// The planar 3R derivation with symbolic or unit links and `sin_sq(2,3)`.
+fn planar3r(graph: &mut Graph, robot: &str, objective: &str) -> Result<Derivation, ReportError> {
+    let s = "derivation";
+    let (chain, task) = Chain::preset(graph, robot).map_err(step(s))?;
+    let model = chain.model(graph, task).map_err(step(s))?;
+    let objective = Objective::parse(objective).map_err(step(s))?;
+    Derivation::new(graph, model, objective).map_err(step(s))
+}
+
+fn show(graph: &mut Graph, e: ExprId) -> (String, String) {
+    let d = simplify::display(graph, e).unwrap_or(e);
+    (print::unicode(graph, d), print::latex(graph, d))
+}
+
+fn null_vector(d: &Derivation) -> Vec<ExprId> {
+    match &d.null_space {
+        NullSpace::Vector(v) => v.clone(),
+        NullSpace::Basis(z) => z[0].clone(),
+    }
+}
+
+/// §1: the planar 3R of Fig. 3.1, its f, J and n_J.
+fn section_robot(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Section, ReportError> {
+    let d = planar3r(graph, "planar:r1,r2,r3", "sin_sq(2,3)")?;
+    let mut sec = Section::new("The planar 3R of Fig. 3.1: f, J and n_J");
+    sec.para(
+        "The redundant planar linkage of the paper's Fig. 3.1: three revolute joints, links r1, r2, \
+         r3, and the task of positioning the wrist point (m = 2, n = 3, r = 1). kinsym builds the \
+         forward kinematics, differentiates it, and forms the null-space vector n_J = J₁ ∧ J₂ \
+         (component i = (−1)^(i+1) det J without column i, §4).",
+    );
+    let lengths = [1.0, 1.0, 1.0];
+    let poses = vec![
+        ("q = (0.3, 0.8, 0.8)".to_owned(), figures::planar_points(&lengths, &[0.3, 0.8, 0.8])),
+        ("q = (1.2, −1.0, 2.0)".to_owned(), figures::planar_points(&lengths, &[1.2, -1.0, 2.0])),
+    ];
+    let svg = figures::planar_arm("Planar 3R, unit links (Fig. 3.1)", &poses, 3.0)
+        .map_err(step("figure"))?;
+    sec.figure("fig_planar3r.svg", "The planar 3R with unit links in two configurations", svg);
+    let mut text = String::new();
+    let mut latex = String::new();
+    let f = d.model.f.clone().unwrap_or_default();
+    for (i, &e) in f.iter().enumerate() {
+        let (u, l) = show(graph, e);
+        text.push_str(&format!("f{} = {u}\n", i + 1));
+        latex.push_str(&format!("f_{{{}}} &= {l} \\\\\n", i + 1));
+    }
+    for (i, row) in d.model.jacobian.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
+            let (u, l) = show(graph, e);
+            text.push_str(&format!("J{}{} = {u}\n", i + 1, j + 1));
+            latex.push_str(&format!("J_{{{}{}}} &= {l} \\\\\n", i + 1, j + 1));
+        }
+    }
+    for (i, &e) in null_vector(&d).iter().enumerate() {
+        let (u, l) = show(graph, e);
+        text.push_str(&format!("n_J{} = {u}\n", i + 1));
+        latex.push_str(&format!("n_{{J,{}}} &= {l} \\\\\n", i + 1));
+    }
+    sec.code(text);
+    sec.math(format!("\\begin{{aligned}}\n{latex}\\end{{aligned}}"));
+    // The paper's n_J for unit links (Example 4.3), checked rather than copied.
+    let unit = planar3r(graph, "planar3r", "sin_sq(2,3)")?;
+    let printed = ["sin(q3)", "-sin(q3) - sin(q2+q3)", "sin(q2) + sin(q2+q3)"];
+    let agree = null_vector(&unit).iter().zip(printed).all(|(&c, p)| {
+        parse::parse(graph, p)
+            .ok()
+            .and_then(|e| simplify::equivalent(graph, c, e).ok())
+            .unwrap_or(false)
+    });
+    let verdict = if agree { "agrees" } else { "does NOT agree" };
+    sec.para(format!(
+        "With unit links, Example 4.3 states n_J = (sin θ3, −sin θ3 − sin(θ2+θ3), sin θ2 + sin(θ2+θ3)); \
+         kinsym's n_J {verdict} with it (canonical comparison)."
+    ));
+    findings.push(format!("Example 4.3's n_J {verdict} with the derivation"));
+    Ok(sec)
+}
+
+/// §2: Example 4.1, w² = det JJᵀ = |n_J|².
+fn section_manipulability(
+    graph: &mut Graph,
+    findings: &mut Vec<String>,
+) -> Result<Section, ReportError> {
+    let d = planar3r(graph, "planar:r1,r2,r3", "manipulability2")?;
+    let mut sec = Section::new("Example 4.1: the manipulability index");
+    let jt = matrix::transpose(&d.model.jacobian);
+    let jjt = matrix::mat_mul(graph, &d.model.jacobian, &jt);
+    let det = matrix::det(graph, &jjt);
+    let n = null_vector(&d);
+    let squares: Vec<ExprId> = n.iter().map(|&x| graph.pow(x, 2).unwrap_or(x)).collect();
+    let norm2 = graph.add(&squares);
+    let proved = simplify::equivalent(graph, det, norm2).map_err(step("Example 4.1"))?;
+    let (g_text, g_latex) = (print::unicode(graph, d.g_display), print::latex(graph, d.g_display));
+    sec.para(
+        "Yoshikawa's index is w = √det(JJᵀ). By Cauchy–Binet, det JJᵀ is the sum of the squared \
+         maximal minors of J, which for r = 1 are the components of n_J: kinsym builds \
+         manipulability2 that way, so the printed g is compact.",
+    );
+    sec.code(format!("w² = {g_text}"));
+    sec.math(format!("w^2 = {g_latex}"));
+    let verdict = if proved { "proved" } else { "NOT confirmed" };
+    sec.para(format!(
+        "Identity det(JJᵀ) = |n_J|², with det(JJᵀ) computed as the 2×2 determinant of JJᵀ and both \
+         sides reduced to the trigonometric normal form: **{verdict}** (for symbolic r1, r2, r3)."
+    ));
+    // The paper's g1, g2, g3 against n_J (up to sign).
+    let paper =
+        ["r2*r3*sin(q3)", "r1*r3*sin(q2+q3) + r2*r3*sin(q3)", "r1*r2*sin(q2) + r1*r3*sin(q2+q3)"];
+    let mut rows = Vec::new();
+    for (i, (&c, p)) in n.iter().zip(paper).enumerate() {
+        let e = parse::parse(graph, p).map_err(step("Example 4.1"))?;
+        let same = simplify::equivalent(graph, c, e).unwrap_or(false);
+        let neg = graph.neg(e);
+        let opposite = simplify::equivalent(graph, c, neg).unwrap_or(false);
+        let (u, _) = show(graph, c);
+        let status = match (same, opposite) {
+            (true, _) => "equal".to_owned(),
+            (_, true) => "equal up to sign (the sign does not change w)".to_owned(),
+            _ => "different".to_owned(),
+        };
+        rows.push(vec![format!("g{}", i + 1), format!("`{p}`"), format!("`{u}`"), status]);
+    }
+    sec.table(&["paper", "printed", "kinsym n_J component", "verdict"], rows);
+    sec.para(
+        "§4's sentence \"Notice that y=0 if and only if y=0 is another (perhaps simpler) criterion\" is \
+         garbled in the source text; it reads: w = 0 if and only if w² = 0, so w² is a simpler \
+         criterion to maximise than w.",
+    );
+    findings.push(format!("Example 4.1: det JJᵀ = |n_J|² {verdict}"));
+    Ok(sec)
+}
+
+/// One entry of Table 4.1: name, the paper's text (θ written q), and the misprint it has, if
+/// the text was transcribed with a known OCR or typesetting error noted beside it.
+struct TableEntry {
+    name: &'static str,
+    printed: &'static str,
+    note: &'static str,
+}
+
+/// Table 4.1 as printed (θ as q, unit conventions kept); the verdicts are computed.
+const TABLE_4_1: [TableEntry; 8] = [
+    TableEntry { name: "f11", printed: "-r1*sin(q1) - r2*sin(q1+q2) - r3*sin(q1+q2+q3)", note: "" },
+    TableEntry { name: "f12", printed: "-r2*sin(q1+q2) - r3*sin(q1+q2+q3)", note: "" },
+    TableEntry { name: "f13", printed: "-r3*sin(q1+q2+q3)", note: "" },
+    TableEntry { name: "f21", printed: "r1*cos(q1) + r2*cos(q1+q2) + r3*cos(q1+q2+q3)", note: "" },
+    TableEntry { name: "f22", printed: "r2*cos(q1+q2) + r3*cos(q1+q2+q3)", note: "" },
+    TableEntry {
+        name: "f23",
+        printed: "f3*cos(q1+q2+q3)",
+        note: "printed `f_3`; the derivation gives r3",
+    },
+    TableEntry {
+        name: "G1",
+        printed: "r1*r3*(sin(q2)^2 - cos(q2)^2)*sin(q2+q3) - r1*r3*sin(q2)*cos(q2)*cos(q2+q3) \
+                  + r2*r3*(sin(q2)^2 - cos(q2)^2)*sin(q3) + r1*r2*cos(q2)*sin(q3)*cos(q3) \
+                  + r1*r2*sin(q3)*cos(q3)*cos(q2+q3)",
+        note: "the last term's r1 r2 must be r1 r3",
+    },
+    TableEntry {
+        name: "G2",
+        printed: "-r1*r2*sin(q2)*cos(q2)*cos(q2+q3) - r2*r3*sin(q2)*cos(q2)*cos(q3) \
+                  - r1*r2*sin(q2)*(sin(q3)^2 - cos(q3)^2) + r1*r2*sin(q3)*cos(q3)*cos(q2+q3) \
+                  - r1*r2*(sin(q3)^2 - cos(q3)^2)*sin(q2+q3)",
+        note: "the 1st, 4th and 5th terms' r1 r2 must be r1 r3",
+    },
+];
+
+/// The derived entry for a Table 4.1 name: J's entries, and half the gradient of G (the table
+/// lists G/2's gradient).
+fn derived_entry(graph: &mut Graph, d: &Derivation, name: &str) -> ExprId {
+    let je = &d.extension.extended_jacobian;
+    let half = crate::number::Rational::new(1, 2).unwrap_or(crate::number::Rational::ONE);
+    match name {
+        "G1" => graph.scale_by(half, je[2][1]),
+        "G2" => graph.scale_by(half, je[2][2]),
+        _ => {
+            let b = name.as_bytes();
+            je[(b[1] - b'1') as usize][(b[2] - b'1') as usize]
+        }
+    }
+}
+
+/// §3: Example 4.3 and Table 4.1 with its errata.
+fn section_table(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Section, ReportError> {
+    let sym = planar3r(graph, "planar:r1,r2,r3", "sin_sq(2,3)")?;
+    let unit = planar3r(graph, "planar3r", "sin_sq(2,3)")?;
+    let mut sec = Section::new("Example 4.3 and Table 4.1: the extended Jacobian, with errata");
+    sec.para(
+        "g = sin²θ2 + sin²θ3; G = ∇g·n_J (not halved); J_e = [J; ∂G/∂q] (4.3). The table below puts \
+         the paper's printed entries beside kinsym's, for symbolic link lengths. Each verdict is a \
+         canonical comparison of the printed entry with the derived one (Table 4.1 lists the \
+         gradient of G/2), once for symbolic lengths and once for the unit links of Example 4.3.",
+    );
+    let (dg1, _) = show(graph, sym.extension.extended_jacobian[2][0]);
+    sec.code(format!("∂G/∂q1 = {dg1}"));
+    let mut rows = Vec::new();
+    let mut misprints = Vec::new();
+    for entry in &TABLE_4_1 {
+        let printed = parse::parse(graph, entry.printed).map_err(step("Table 4.1"))?;
+        let derived_sym = derived_entry(graph, &sym, entry.name);
+        let derived_unit = derived_entry(graph, &unit, entry.name);
+        let ok_sym = simplify::equivalent(graph, derived_sym, printed).unwrap_or(false);
+        let unit_text = entry
+            .printed
+            .replace("r1", "1")
+            .replace("r2", "1")
+            .replace("r3", "1")
+            .replace("f3", "1");
+        let printed_unit = parse::parse(graph, &unit_text).map_err(step("Table 4.1"))?;
+        let ok_unit = simplify::equivalent(graph, derived_unit, printed_unit).unwrap_or(false);
+        let (u, _) = show(graph, derived_sym);
+        let verdict = match (ok_sym, ok_unit) {
+            (true, _) => "✓ correct".to_owned(),
+            (false, true) => {
+                misprints.push(format!("{}: {}", entry.name, entry.note));
+                format!("✗ misprint ({}); right for unit links", entry.note)
+            }
+            (false, false) => {
+                misprints.push(format!("{}: wrong even for unit links", entry.name));
+                "✗ wrong even for unit links".to_owned()
+            }
+        };
+        rows.push(vec![
+            entry.name.to_owned(),
+            format!("`{}`", entry.printed),
+            format!("`{u}`"),
+            verdict,
+        ]);
+    }
+    sec.table(&["entry", "printed in the paper", "kinsym (display form)", "verdict"], rows);
+    sec.para(format!(
+        "Errata found: {}. Also: the row index of J is printed i = 1, …, m−n−1 and means i = 1, …, m \
+         with m = n − 1.",
+        if misprints.is_empty() { "none".to_owned() } else { misprints.join("; ") }
+    ));
+    findings.push(format!(
+        "Table 4.1: {} misprinted entries ({})",
+        misprints.len(),
+        misprints.join("; ")
+    ));
+    Ok(sec)
+}
+
+/// Writes `report.md`, `report.html` and the figures into `out`; `on_section` is called with
+/// the index and title of each section as it is finished (for a progress bar).
+pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summary, ReportError> {
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| ReportError::Io { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let mut graph = Graph::new();
+    let mut findings = Vec::new();
+    type Builder = fn(&mut Graph, &mut Vec<String>) -> Result<Section, ReportError>;
+    let builders: [Builder; 3] = [section_robot, section_manipulability, section_table];
+    let mut secs = Vec::new();
+    for (i, b) in builders.iter().enumerate() {
+        let s = b(&mut graph, &mut findings)?;
+        on_section(i, &s.title);
+        secs.push(s);
+    }
+    let title = "Kinematic programming alternatives for redundant manipulators (Baillieul, 1985), reproduced by kinsym";
+    let intro =
+        "Every formula and number below was computed by kinsym from the robot description: the \
+                 paper's printed expressions appear only as the inputs of computed comparisons.";
+    let mut summary = Summary::default();
+    for sec in &secs {
+        for b in &sec.blocks {
+            if let Block::Figure(file, _, svg) = b {
+                let path = out.join(file);
+                std::fs::write(&path, svg).map_err(io(&path))?;
+                summary.figures.push(path);
+            }
+        }
+    }
+    let md = out.join("report.md");
+    std::fs::write(&md, doc::markdown(title, intro, &secs)).map_err(io(&md))?;
+    let html = out.join("report.html");
+    std::fs::write(&html, doc::html(title, intro, &secs)).map_err(io(&html))?;
+    summary.markdown = md;
+    summary.html = html;
+    summary.findings = findings;
+    Ok(summary)
+}
