@@ -94,6 +94,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn second_sweep_through_lets_gives_second_derivatives() {
+        let mut g = Graph::new();
+        let e = crate::parse::parse(&mut g, "sin(x*y)^2*cos(x+y) + x^3*y").unwrap();
+        let vars: Vec<SymbolId> = ["x", "y"].iter().map(|n| g.symbol_id(n)).collect();
+        let first = gradient_shared(&mut g, e, &vars);
+        // ∂²e/∂x∂y from a sweep over the shared ∂e/∂y, against forward mode twice.
+        let second = gradient_through_lets(&mut g, first.entries[1], &vars, &first.lets);
+        let mut lets = first.lets.clone();
+        lets.extend(second.lets.iter().copied());
+        let mut entry = second.entries[0];
+        for _ in 0..lets.len() + 1 {
+            entry = g.substitute(entry, &lets);
+        }
+        let dy = diff(&mut g, e, vars[1]);
+        let dxdy = diff(&mut g, dy, vars[0]);
+        let at = [("x", 0.4), ("y", -1.3)];
+        let (a, b) = (
+            crate::eval::evaluate(&g, entry, &at).unwrap(),
+            crate::eval::evaluate(&g, dxdy, &at).unwrap(),
+        );
+        assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+    }
+
+    #[test]
     fn reverse_mode_gradient_equals_forward_derivatives() {
         let mut g = Graph::new();
         let e =
@@ -150,13 +174,44 @@ pub struct SharedGradient {
 /// (`__adj…`) so that every term it feeds shares it; lower the result with
 /// [`crate::cse::lower_with_lets`]. For any other use, [`diff`] gives plain expressions.
 pub fn gradient_shared(graph: &mut Graph, e: ExprId, vars: &[SymbolId]) -> SharedGradient {
-    let order = graph.reachable(&[e]);
+    gradient_through_lets(graph, e, vars, &[])
+}
+
+/// [`gradient_shared`] of an expression that itself uses let-bound symbols (such as a
+/// gradient from an earlier sweep): each bound symbol is differentiated through its
+/// expression, so second derivatives stay shared too. The returned `lets` are only the new
+/// bindings; the caller keeps the old ones.
+pub fn gradient_through_lets(
+    graph: &mut Graph,
+    e: ExprId,
+    vars: &[SymbolId],
+    bound: &[(SymbolId, ExprId)],
+) -> SharedGradient {
+    let bound: rustc_hash::FxHashMap<SymbolId, ExprId> = bound.iter().copied().collect();
+    let bound_expr =
+        |graph: &Graph, id: ExprId| graph.as_sym(id).and_then(|s| bound.get(&s).copied());
+    // The nodes below e, following bound symbols into their expressions; a bound expression
+    // was built before its symbol, so ids still order children first.
+    let mut seen = rustc_hash::FxHashSet::default();
+    let mut stack = vec![e];
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        match bound_expr(graph, id) {
+            Some(x) => stack.push(x),
+            None => stack.extend(graph.node(id).children()),
+        }
+    }
+    let mut order: Vec<ExprId> = seen.into_iter().collect();
+    order.sort_unstable();
     // Which nodes depend on a variable at all: only those receive adjoint contributions.
     let mut depends = rustc_hash::FxHashSet::default();
     for &id in &order {
-        let d = match graph.node(id) {
-            Node::Sym(s) => vars.contains(s),
-            n => n.children().iter().any(|c| depends.contains(c)),
+        let d = match (graph.node(id), bound_expr(graph, id)) {
+            (_, Some(x)) => depends.contains(&x),
+            (Node::Sym(s), None) => vars.contains(s),
+            (n, None) => n.children().iter().any(|c| depends.contains(c)),
         };
         if d {
             depends.insert(id);
@@ -189,6 +244,10 @@ pub fn gradient_shared(graph: &mut Graph, e: ExprId, vars: &[SymbolId]) -> Share
                 contributions.entry(child).or_default().push(c);
             }
         };
+        if let Some(x) = bound_expr(graph, id) {
+            push(graph, x, &[]);
+            continue;
+        }
         match node {
             Node::Const(_) => {}
             Node::Sym(s) => {

@@ -295,9 +295,25 @@ impl Kernels {
             lets.extend(sg.lets);
         }
         let z = d.null_space.columns();
+        // Third way: ∇g by a reverse sweep, G = Zᵀ∇g on its shared adjoints, and ∂G/∂q by a
+        // second sweep through them (second-order reverse mode), for objectives such as
+        // det JJᵀ whose forward gradient is n times their size.
+        let sg = crate::diff::gradient_shared(graph, d.g, &d.model.joints);
+        let mut lets2 = sg.lets.clone();
+        let mut second_rows = Vec::new();
+        let mut second_g = Vec::new();
+        for col in &z {
+            let c = crate::matrix::dot(graph, &sg.entries, col);
+            second_g.push(c);
+            let rows = crate::diff::gradient_through_lets(graph, c, &d.model.joints, &lets2);
+            second_rows.extend(rows.entries);
+            lets2.extend(rows.lets);
+        }
         let mut best: Option<Program> = None;
         let mut best_je: Option<Program> = None;
-        for (dg_flat, lets) in [(dg_forward, Vec::new()), (reverse_rows, lets)] {
+        for (dg_flat, lets) in
+            [(dg_forward, Vec::new()), (reverse_rows, lets), (second_rows, lets2.clone())]
+        {
             let dg: Vec<Vec<ExprId>> = dg_flat.chunks(n).map(<[ExprId]>::to_vec).collect();
             let je: Vec<Vec<ExprId>> = jac.iter().chain(&dg).cloned().collect();
             let je_flat: Vec<ExprId> = je.iter().flatten().copied().collect();
@@ -337,7 +353,11 @@ impl Kernels {
         let extended_jacobian =
             best_je.ok_or_else(|| EmitError::Syntax("no J_e program".into()))?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
-        let (_, constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
+        let (_, mut constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
+        let shared_constraint = cse::lower_with_lets(graph, qs.to_vec(), &sg.lets, &second_g)?;
+        if cost(&shared_constraint) < cost(&constraint) {
+            constraint = shared_constraint;
+        }
         let _ = jac_entries;
         Ok(Kernels {
             dof: n,

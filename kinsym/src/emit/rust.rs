@@ -47,6 +47,30 @@ pub(crate) fn float(value: f64) -> TokenStream {
     }
 }
 
+/// `(e)` → `e`, for an inlined expression that ends up on its own.
+fn strip_parens(ts: TokenStream) -> TokenStream {
+    let mut it = ts.clone().into_iter();
+    match (it.next(), it.next()) {
+        (Some(proc_macro2::TokenTree::Group(g)), None)
+            if g.delimiter() == proc_macro2::Delimiter::Parenthesis =>
+        {
+            g.stream()
+        }
+        _ => ts,
+    }
+}
+
+/// How deeply single-use temporaries may nest inside one expression.
+const MAX_INLINE_DEPTH: usize = 4;
+
+fn instr_operands(i: &Instr) -> Vec<Operand> {
+    match i {
+        Instr::SinCos(a) | Instr::Neg(a) | Instr::Func(_, a) => vec![*a],
+        Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => vec![*a, *b],
+        Instr::Input { .. } | Instr::Cos => Vec::new(),
+    }
+}
+
 /// Lowers the program to statements. `input_names[a]` are the Rust names of input array `a`'s
 /// entries (the caller destructures the arrays into them).
 pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
@@ -75,6 +99,8 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
         }
     };
     let uses = program.uses();
+    // Nesting depth of each slot's expression (0 for a named `let`).
+    let mut depth: Vec<usize> = Vec::with_capacity(program.instrs.len());
     let mut input_used: Vec<Vec<bool>> = input_names.iter().map(|n| vec![false; n.len()]).collect();
     for (i, instr) in program.instrs.iter().enumerate() {
         match instr {
@@ -101,8 +127,6 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
             }
             Instr::Cos => {}
             other => {
-                let name = fresh(program.names[i].as_ref(), &mut used);
-                let id = ident(&name);
                 let value = match other {
                     Instr::Add(a, b) => {
                         let (a, b) = (operand(a, &names), operand(b, &names));
@@ -140,12 +164,38 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
                     // Handled by their own arms above.
                     Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(::core::f64::NAN),
                 };
-                statements.extend(quote!(let #id = #value;));
-                names.push(quote!(#id));
+                // A temporary read once, and not named by the program, is written into its
+                // reader (`let t3 = a * b + c;`), up to a small nesting depth, so the source
+                // stays short without hiding shared values behind repeated text.
+                let operand_depth = instr_operands(other)
+                    .iter()
+                    .filter_map(|o| match o {
+                        Operand::Slot(s) => Some(depth[*s as usize]),
+                        Operand::Const(_) => None,
+                    })
+                    .max()
+                    .unwrap_or(0);
+                if uses[i] == 1 && program.names[i].is_none() && operand_depth < MAX_INLINE_DEPTH {
+                    names.push(quote!((#value)));
+                    depth.push(operand_depth + 1);
+                } else {
+                    let name = fresh(program.names[i].as_ref(), &mut used);
+                    let id = ident(&name);
+                    statements.extend(quote!(let #id = #value;));
+                    names.push(quote!(#id));
+                    depth.push(0);
+                }
+                continue;
             }
         }
+        // Inputs and sin_cos pairs are named; the Cos slot was filled with its SinCos.
+        match instr {
+            Instr::Cos => {}
+            Instr::SinCos(_) => depth.extend([0, 0]),
+            _ => depth.push(0),
+        }
     }
-    let outputs = program.outputs.iter().map(|o| operand(o, &names)).collect();
+    let outputs = program.outputs.iter().map(|o| strip_parens(operand(o, &names))).collect();
     let patterns = input_names
         .iter()
         .zip(&input_used)
