@@ -221,3 +221,66 @@ fn planar_sources_are_reviewable() {
         insta::assert_snapshot!(format!("generated_{name}"), emitted(name));
     }
 }
+
+#[path = "../benches/hand_planar3r.rs"]
+mod hand;
+
+#[test]
+fn hand_written_floor_agrees_with_the_generated_solver() {
+    // The bench's hand-written q̇ must be the same function, or the comparison means nothing.
+    let mut rng = Rng(0x5eed);
+    for _ in 0..10_000 {
+        let q: [f64; 3] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
+        let xdot: [f64; 2] = std::array::from_fn(|_| rng.range(-1.0, 1.0));
+        let (a, da) = hand::qdot(&q, &xdot);
+        let (b, db) = generated::planar3r_sin_sq::qdot(&q, &xdot);
+        let (_, _, bound) = generated::planar3r_sin_sq::qdot_with_bound(&q, &xdot);
+        check("det", da, db, bound, 1e-12);
+        let relative = db.abs() / bound;
+        if relative > 1e-3 {
+            let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+            for i in 0..3 {
+                check("q̇", a[i], b[i], scale, 1e-12 / relative);
+            }
+        }
+    }
+}
+
+#[test]
+fn generated_qdot_equals_the_numeric_extended_jacobian() {
+    use kinsym::solve::{Law, LawSettings, Laws};
+    use nalgebra::DVector;
+    // The baseline differentiates f and g numerically (finite differences of finite
+    // differences for ∂G/∂q, good to ~1e-7 relative), and solving J_e amplifies that by up to
+    // cond(J_e) ≲ n / (|det J_e| / Hadamard bound). So the tolerance is 1e-7 over the relative
+    // determinant: an independent check of the whole symbolic pipeline, far above rounding yet
+    // far below any real error (a wrong ∂G/∂q entry changes q̇ at order 1).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+    let mut g = Graph::new();
+    let d = emit::derive_spec(&mut g, &spec("planar3r_sin_sq"), &dir).unwrap();
+    let laws = Laws::new(&g, &d, &[]).unwrap();
+    let numeric = laws.build(Law::ExtendedJacobianNumeric, &LawSettings::default()).unwrap();
+    let mut rng = Rng(0xfeed);
+    let mut compared = 0;
+    for _ in 0..500 {
+        let q: [f64; 3] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
+        let xdot: [f64; 2] = std::array::from_fn(|_| rng.range(-1.0, 1.0));
+        let (qd, det) = generated::planar3r_sin_sq::qdot(&q, &xdot);
+        let (_, _, bound) = generated::planar3r_sin_sq::qdot_with_bound(&q, &xdot);
+        let relative = det.abs() / bound;
+        if relative < 1e-2 {
+            continue;
+        }
+        let Ok(reference) =
+            numeric.qdot(&DVector::from_row_slice(&q), &DVector::from_row_slice(&xdot))
+        else {
+            continue;
+        };
+        let scale = reference.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        for i in 0..3 {
+            check("q̇ vs numeric", qd[i], reference[i], scale, 1e-7 / relative);
+        }
+        compared += 1;
+    }
+    assert!(compared > 300, "only {compared} comparisons");
+}

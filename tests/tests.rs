@@ -6,3 +6,4 @@ mod derivation;
 mod derive;
 mod display;
 mod symbolic;
+mod trajectory;

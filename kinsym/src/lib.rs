@@ -21,6 +21,8 @@ pub mod matrix;
 pub mod number;
 pub mod objective;
 pub mod parse;
+#[cfg(feature = "cli")]
+pub mod plot;
 pub mod poly;
 pub mod print;
 #[cfg(feature = "cli")]
@@ -28,7 +30,14 @@ pub mod report;
 pub mod show;
 pub mod simplify;
 pub mod solve;
+pub mod trajectory;
 
 pub use diff::diff;
 pub use expr::{cos, sin, Context, Ex, ExprError, ExprId, Func, Graph, Node, SymbolId};
 pub use number::Rational;
+
+/// Re-exports for generated code, which spells every path out from `::kinsym`. Not public API.
+#[doc(hidden)]
+pub mod __private {
+    pub use nalgebra;
+}

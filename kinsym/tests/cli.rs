@@ -347,3 +347,195 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
 fn paper_reports_an_unwritable_directory() {
     check_error(&["paper", "--out", "/proc/kinsym-cannot-write-here"], "cannot write");
 }
+
+/// `kinsym simulate` on Example 4.3, as JSON.
+fn simulate_json(args: &[&str]) -> Vec<Value> {
+    let mut all = vec!["simulate", "--format", "json"];
+    all.extend_from_slice(args);
+    let (ok, out, err) = kinsym(&all);
+    assert!(ok, "simulate failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    v.as_array().expect("an array of runs").clone()
+}
+
+#[test]
+fn simulate_reports_every_law_as_json() {
+    let runs = simulate_json(&[
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--path",
+        "circle:1.5,0,0.5",
+        "--cycles",
+        "3",
+        "--law",
+        "all",
+    ]);
+    let laws: Vec<&str> = runs.iter().map(|r| r["law"].as_str().unwrap()).collect();
+    assert_eq!(
+        laws,
+        [
+            "extended_jacobian",
+            "generalized_inverse",
+            "pseudoinverse",
+            "null_space",
+            "dls",
+            "functional",
+            "extended_jacobian_numeric"
+        ]
+    );
+    for run in &runs {
+        assert_eq!(run["closure_error"].as_array().unwrap().len(), 3, "{run}");
+        for key in ["tracking_error_max", "min_sigma_J", "min_abs_det_Je", "G_max"] {
+            assert!(run[key].is_number(), "{key} in {run}");
+        }
+        assert!(run["stopped"].is_null());
+    }
+    let closure = |i: usize| runs[i]["closure_error"][2].as_f64().unwrap();
+    // Default tolerance 1e-10: ~3e-11 per cycle for (4.3) and (5.2)–(5.3); the generalised
+    // inverses of §3 drift by tenths of a radian (0.29 and 0.08 after 3 cycles).
+    assert!(closure(0) < 1e-8 && closure(1) < 1e-8);
+    assert!(closure(2) > 1e-3 && closure(3) > 1e-3);
+    assert!(runs[0]["G_max"].as_f64().unwrap() < 1e-9);
+}
+
+#[test]
+fn simulate_prints_a_table_and_draws_a_figure() {
+    let svg = std::env::temp_dir().join(format!("kinsym-simulate-{}.svg", std::process::id()));
+    let svg_arg = svg.to_string_lossy().into_owned();
+    let (ok, out, err) = kinsym(&[
+        "simulate",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--path",
+        "ellipse:1.4,0.2,0.4,0.3",
+        "--cycles",
+        "2",
+        "--law",
+        "extended_jacobian,null_space",
+        "--gain",
+        "2",
+        "--clik",
+        "1",
+        "--plot",
+        &svg_arg,
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("on G = 0") && out.contains("closure"), "{out}");
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("extended_jacobian ") || l.starts_with("null_space "))
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    assert!(rows.iter().all(|r| r.ends_with("ok")));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    assert!(
+        text.contains("extended_jacobian: joint angles")
+            && text.contains("arm at each cycle start")
+    );
+    let _ = std::fs::remove_file(&svg);
+}
+
+#[test]
+fn simulate_spatial_presets() {
+    let runs = simulate_json(&[
+        "--robot",
+        "wrist4",
+        "--objective",
+        "manipulability2",
+        "--path",
+        "cone:0.3",
+        "--guess",
+        "0.3,0.8,0.5,0.9",
+        "--cycles",
+        "2",
+        "--law",
+        "extended_jacobian,pseudoinverse",
+    ]);
+    assert!(runs[0]["closure_error"][1].as_f64().unwrap() < 1e-7);
+    assert!(runs[1]["closure_error"][1].as_f64().unwrap() > 1e-3);
+}
+
+#[test]
+fn simulate_stops_at_the_algorithmic_singularity() {
+    // A line through the workspace origin: (4.3) stops where q2 = q3 = 2π/3, at half the
+    // duration (π for the default period 2π); DLS goes through. The results are still printed.
+    let (ok, out, err) = kinsym(&[
+        "simulate",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--path",
+        "line:1.2,0.3,-1.2,-0.3",
+        "--guess",
+        "0.3,1.4,1.4",
+        "--law",
+        "extended_jacobian,dls",
+    ]);
+    assert!(!ok);
+    assert!(!err.contains("panicked"), "{err}");
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("error: extended_jacobian stopped at t = 3.14159")
+            && first.contains("algorithmic singularity: det J_e = "),
+        "{first}"
+    );
+    assert!(out.lines().any(|l| l.starts_with("dls ") && l.ends_with("ok")), "{out}");
+}
+
+#[test]
+fn simulate_bad_input_gives_one_clear_error() {
+    let base = ["simulate", "--robot", "planar3r", "--objective", "sin_sq(2,3)"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        base.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    check_error(&with(&["--path", "square:1"]), "unknown path 'square'");
+    check_error(&with(&["--path", "circle:1.5,nan,0.5"]), "'nan' is not finite");
+    check_error(&with(&["--path", "circle:1.5,inf,0.5"]), "'inf' is not finite");
+    check_error(&with(&["--path", "circle:1.5,0"]), "expected 2 centre coordinates and a radius");
+    check_error(&with(&["--path", "circle:4,0,0.5"]), "the start of the path is not reached");
+    check_error(&with(&["--path", "line:1,0,2,0", "--cycles", "2"]), "is open and runs once");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--law", "nosuch"]), "unknown law 'nosuch'");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--guess", "1,2"]), "3 joints, got 2");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--period", "-1"]), "--period");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--cycles", "0"]), "--cycles");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--constraint", "q2+"]), "column 4");
+    check_error(&with(&["--path", "circle:1.5,0,0.5", "--damping", "-1"]), "lambda");
+    check_error(
+        &[
+            "simulate",
+            "--robot",
+            "wrist4",
+            "--objective",
+            "manipulability2",
+            "--path",
+            "circle:1,0,0.5",
+        ],
+        "the orientation task takes cone",
+    );
+    // A start outside the joint limits: a warning by default, an error with --limits error.
+    let iiwa = [
+        "simulate",
+        "--robot",
+        "iiwa7",
+        "--objective",
+        "joint_centering",
+        "--path",
+        "cone:0.2",
+        "--guess",
+        "3.3,0.6,0.1,-1.2,0.1,0.9,0.2",
+        "--law",
+        "pseudoinverse",
+    ];
+    let (ok, _, err) = kinsym(&iiwa);
+    assert!(ok && err.starts_with("warning: pseudoinverse: at t = 0.000000: joint q1"), "{err}");
+    let mut strict = iiwa.to_vec();
+    strict.extend(["--limits", "error"]);
+    check_error(&strict, "outside its limits");
+}

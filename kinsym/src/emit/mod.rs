@@ -644,6 +644,27 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
                 ::core::result::Result::Ok(qd)
             }
         }
+
+        impl ::kinsym::solve::VelocitySolver<::kinsym::__private::nalgebra::Const<#n>, ::kinsym::__private::nalgebra::Const<#m>> for Solver {
+            fn name(&self) -> &str {
+                "generated"
+            }
+            fn dof(&self) -> usize {
+                #n
+            }
+            fn task_dim(&self) -> usize {
+                #m
+            }
+            fn qdot(
+                &self,
+                q: &::kinsym::__private::nalgebra::SVector<f64, #n>,
+                xdot: &::kinsym::__private::nalgebra::SVector<f64, #m>,
+            ) -> ::core::result::Result<::kinsym::__private::nalgebra::SVector<f64, #n>, ::kinsym::solve::SolveError> {
+                let q: [f64; #n] = (*q).into();
+                let xdot: [f64; #m] = (*xdot).into();
+                self.solve(&q, &xdot).map(::kinsym::__private::nalgebra::SVector::from)
+            }
+        }
     })
 }
 

@@ -1,17 +1,76 @@
-//! Numeric velocity laws on nalgebra matrices.
+//! Velocity laws: q, ẋ → q̇, behind one trait shared by the numeric baselines, the
+//! derivation-backed solvers and the generated code.
 //!
-//! These functions take the numeric values of J, n_J or Z and ∂G/∂q at one configuration and
-//! return a joint velocity. They are shared by `kinsym eval`, the trajectory engine and the
-//! tests that compare the extended Jacobian (4.3) with its generalised-inverse form (5.2)–(5.3).
-//! Every law returns an error instead of a non-finite velocity.
+//! [`VelocitySolver`] is generic over nalgebra dimensions, so a generated solver implements it
+//! on static vectors (`VelocitySolver<U3, U2>`, no allocation) while the CLI and the trajectory
+//! engine work on `Dyn` (the defaults). [`Dynamic`] adapts a static solver to `Dyn`.
+//!
+//! The laws of the paper, each in its own file:
+//! - [`PseudoInverse`] (3.2), via nalgebra's SVD;
+//! - [`NullSpaceGradient`] (3.3), Liégeois' q̇ = J⁺ẋ + k(I − J⁺J)∇g;
+//! - [`DampedLeastSquares`], q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ẋ with a fixed or adaptive λ;
+//! - [`FunctionalConstraint`] (§3), J extended by the gradients of relations h(q) = C;
+//! - [`ExtendedJacobianNumeric`] (4.3) with J and ∂G/∂q by finite differences of closures for f
+//!   and g: the baseline the generated solvers are benchmarked against;
+//! - [`ExtendedJacobian`] (4.3) and [`GeneralizedInverse`] (5.2)–(5.3) on the symbolic
+//!   derivation, through an [`crate::evaluation::Evaluator`].
+//!
+//! None of the numeric laws touches the symbolic engine at run time: they see the robot only
+//! through a [`TaskFunction`] (forward kinematics as a closure, or a [`TapeKinematics`]
+//! compiled once from the task model) and the objective through an [`ObjectiveFunction`].
+//! [`Laws`] builds any of them by name ([`Law`]) from one derivation, for `kinsym simulate`.
+//! A [`Model`] is the numeric view of a robot, task and objective (f, J, G, ∂G/∂q, det J_e at a
+//! configuration) that the trajectory engine uses for its metrics and for
+//! [`crate::trajectory::initial_configuration`].
+//!
+//! Errors: every law returns [`SolveError`] rather than a non-finite velocity, naming the
+//! singularity (kinematic: σ_min(J); algorithmic: det J_e) and its value.
 
-use nalgebra::{DMatrix, DVector};
+mod catalog;
+mod dense;
+mod dls;
+mod extended;
+mod functional;
+mod linalg;
+mod model;
+mod nullspace;
+mod pinv;
+mod symbolic;
+mod tape;
+mod task;
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+
+pub use catalog::{BoxedLaw, Law, LawSettings, Laws};
+pub use dense::{extended_jacobian_qdot, generalized_inverse_qdot, pseudo_inverse};
+pub use dls::{DampedLeastSquares, Damping};
+pub use extended::{ExtendedJacobianNumeric, Stencil};
+pub use functional::{FnRelation, FunctionalConstraint, LinearRelation, Relation};
+pub(crate) use linalg::null_basis;
+pub use linalg::{hadamard_ratio, sigma_min, SvdAlloc};
+pub use model::{Linearization, Model};
+pub use nullspace::NullSpaceGradient;
+pub use pinv::PseudoInverse;
+pub use symbolic::{ExtendedJacobian, GeneralizedInverse, SymbolicModel};
+pub use tape::{TapeFunction, TapeKinematics};
+pub use task::{
+    rotation_vector, ObjectiveFunction, PoseTask, TaskFunction, TaskKind, TaskPoint, VectorTask,
+    WithGradient,
+};
+
+/// The default threshold below which a matrix counts as singular, as a dimensionless ratio:
+/// σ_min(J)/σ_max(J) for J, and the Hadamard ratio |det J_e| / Π‖row‖ for J_e (which is 1 for
+/// orthogonal rows and 0 for dependent ones, whatever the units of the rows). 1e-10 means the
+/// configuration is within about 1e-10 rad of the singular set, where q̇ ≈ 1e10·ẋ is
+/// meaningless anyway.
+pub const DEFAULT_SINGULAR_RATIO: f64 = 1e-10;
 
 /// Why a velocity could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SolveError {
-    /// J is rank deficient: a kinematic singularity (σ_min(J) is given).
+    /// J is rank deficient: a kinematic singularity (σ_min of J is given).
     #[error("kinematic singularity: smallest singular value of J is {sigma_min:e}")]
     Kinematic {
         /// The smallest singular value of J.
@@ -29,9 +88,135 @@ pub enum SolveError {
     /// Matrix sizes do not match.
     #[error("dimension mismatch: {0}")]
     Dimension(String),
+    /// The relations of a functional constraint are malformed.
+    #[error("functional constraint: {0}")]
+    Relation(String),
+    /// A parameter of a law (a gain, a damping, a step) is out of range.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
 }
 
-fn check_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), SolveError> {
+/// The allocator bounds every solver needs for n joints and m task coordinates, in one name.
+///
+/// `DefaultAllocator` implements it for every pair of dimensions nalgebra can allocate
+/// (static `Const<k>` and `Dyn`); a generic caller writes
+/// `where DefaultAllocator: SolverAlloc<N, M>` instead of six `Allocator` bounds.
+pub trait SolverAlloc<N: Dim, M: Dim>:
+    Allocator<N> + Allocator<M> + Allocator<M, N> + Allocator<N, M> + Allocator<N, N> + Allocator<M, M>
+{
+}
+
+impl<N: Dim, M: Dim, A> SolverAlloc<N, M> for A where
+    A: Allocator<N>
+        + Allocator<M>
+        + Allocator<M, N>
+        + Allocator<N, M>
+        + Allocator<N, N>
+        + Allocator<M, M>
+{
+}
+
+/// A velocity law: the joint velocity q̇ that moves the task at ẋ from configuration q.
+///
+/// `N` and `M` are the nalgebra dimensions of the joint and task vectors: `Const<n>` for a
+/// solver specialised to one robot (generated code), `Dyn` (the default) for one chosen at run
+/// time. Implementations return an error, never a NaN: a singular matrix is
+/// [`SolveError::Kinematic`] or [`SolveError::Algorithmic`] with the offending value.
+///
+/// # Example
+/// ```
+/// use kinsym::solve::{PseudoInverse, VectorTask, VelocitySolver};
+/// use nalgebra::{Vector2, Vector3, U2, U3};
+/// // The paper's planar 3R with unit links, wrist point task.
+/// let f = |q: &Vector3<f64>| {
+///     let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+///     Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
+/// };
+/// let law = PseudoInverse::new(VectorTask::new(U3, U2, f));
+/// let qdot = law.qdot(&Vector3::new(0.3, 0.7, -0.4), &Vector2::new(0.1, -0.2)).unwrap();
+/// assert!(qdot.iter().all(|v| v.is_finite()));
+/// ```
+pub trait VelocitySolver<N: Dim = Dyn, M: Dim = Dyn>
+where
+    DefaultAllocator: Allocator<N> + Allocator<M>,
+{
+    /// The law's name as `kinsym simulate --law` spells it (`pseudoinverse`, `dls`, …).
+    fn name(&self) -> &str;
+
+    /// The number of joints n.
+    fn dof(&self) -> usize;
+
+    /// The task dimension m.
+    fn task_dim(&self) -> usize;
+
+    /// q̇ at configuration `q` for task velocity `xdot`.
+    fn qdot(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+    ) -> Result<OVector<f64, N>, SolveError>;
+
+    /// The law as a solver with constraint rows (extended Jacobian, functional constraint), so
+    /// that drift correction can act on them; `None` for the generalised-inverse laws.
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
+        None
+    }
+}
+
+/// A law that extends J by r constraint rows ∂h/∂q (h = G for the extended Jacobian, the
+/// relations for a functional constraint) and solves J_e q̇ = [ẋ; b] with b = 0.
+pub trait ConstrainedSolver<N: Dim = Dyn, M: Dim = Dyn>: VelocitySolver<N, M>
+where
+    DefaultAllocator: Allocator<N> + Allocator<M>,
+{
+    /// The number r of constraint rows.
+    fn rows(&self) -> usize;
+
+    /// The constraint functions h(q) (r values): G for the extended Jacobian.
+    fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError>;
+
+    /// The value the constraint is held at: zeros for the extended Jacobian (G = 0); `None`
+    /// when it is whatever h is at the start (a functional constraint without an explicit C).
+    fn target(&self) -> Option<Vec<f64>>;
+
+    /// q̇ with J q̇ = ẋ and ∂h/∂q q̇ = `rows_rhs` (r values); drift correction passes −K·(h − C).
+    fn qdot_with_rows(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+        rows_rhs: &[f64],
+    ) -> Result<OVector<f64, N>, SolveError>;
+
+    /// det J_e of the law's own extended matrix [J; ∂h/∂q] (continuous in q, so that a change
+    /// of sign between two points of a trajectory reveals a singularity crossed between them)
+    /// and its Hadamard ratio (how close to singular it is, whatever the units of the rows).
+    fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError>;
+}
+
+/// How far a law's extended matrix J_e is from singular at one configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Regularity {
+    /// det J_e.
+    pub det: f64,
+    /// |det J_e| / Π‖row‖, in [0, 1] (see [`hadamard_ratio`]).
+    pub ratio: f64,
+}
+
+/// Checks that every entry is finite.
+pub(crate) fn check_finite<R: Dim, C: Dim>(
+    m: &OMatrix<f64, R, C>,
+    what: &'static str,
+) -> Result<(), SolveError>
+where
+    DefaultAllocator: Allocator<R, C>,
+{
     if m.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
@@ -39,130 +224,185 @@ fn check_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), SolveError> 
     }
 }
 
-/// Relative size below which a pivot counts as zero: a few hundred ulps of the matrix scale.
-const SINGULAR_RELATIVE: f64 = 1e-13;
-
-/// (4.3): q̇ = J_e⁻¹ [ẋ; 0] for a square J_e whose first m rows are J.
-pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector<f64>, SolveError> {
-    let n = je.nrows();
-    if je.ncols() != n || xdot.len() > n {
-        return Err(SolveError::Dimension(format!(
-            "J_e is {}×{}, ẋ has {} entries",
-            je.nrows(),
-            je.ncols(),
-            xdot.len()
-        )));
-    }
-    check_finite(je, "J_e")?;
-    if !xdot.iter().all(|x| x.is_finite()) {
-        return Err(SolveError::NonFinite("ẋ"));
-    }
-    let mut rhs = DVector::zeros(n);
-    rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
-    let lu = je.clone().full_piv_lu();
-    let det = lu.determinant();
-    let scale = je.norm().max(f64::MIN_POSITIVE);
-    if det.abs() <= SINGULAR_RELATIVE * scale.powi(n as i32) || !det.is_finite() {
-        return Err(SolveError::Algorithmic { det });
-    }
-    lu.solve(&rhs)
-        .filter(|v| v.iter().all(|x| x.is_finite()))
-        .ok_or(SolveError::Algorithmic { det })
-}
-
-/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (m < n).
-pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
-    check_finite(j, "J")?;
-    let sigma_min = j.singular_values().min();
-    if sigma_min <= SINGULAR_RELATIVE.sqrt() * j.norm().max(f64::MIN_POSITIVE) {
-        return Err(SolveError::Kinematic { sigma_min });
-    }
-    let jjt = j * j.transpose();
-    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min })?;
-    Ok(j.transpose() * inv)
-}
-
-/// (5.2)–(5.3) generalised to r ≥ 1: q̇ = J⁺ẋ − Z (∂G Z)⁻¹ ∂G J⁺ẋ, where Z (n×r) spans the null
-/// space of J and ∂G is r×n. For r = 1 this is J⁺ẋ − v·n_J with
-/// v = (∂G·J⁺ẋ)/(∂G·n_J).
-pub fn generalized_inverse_qdot(
-    j: &DMatrix<f64>,
-    z: &DMatrix<f64>,
-    dg: &DMatrix<f64>,
-    xdot: &[f64],
-) -> Result<DVector<f64>, SolveError> {
-    if xdot.len() != j.nrows()
-        || z.nrows() != j.ncols()
-        || dg.ncols() != j.ncols()
-        || dg.nrows() != z.ncols()
-    {
-        return Err(SolveError::Dimension(format!(
-            "J {}×{}, Z {}×{}, ∂G {}×{}, ẋ {}",
-            j.nrows(),
-            j.ncols(),
-            z.nrows(),
-            z.ncols(),
-            dg.nrows(),
-            dg.ncols(),
-            xdot.len()
-        )));
-    }
-    check_finite(z, "Z")?;
-    check_finite(dg, "∂G/∂q")?;
-    if !xdot.iter().all(|x| x.is_finite()) {
-        return Err(SolveError::NonFinite("ẋ"));
-    }
-    let j_pinv = pseudo_inverse(j)?;
-    let y = &j_pinv * DVector::from_column_slice(xdot);
-    let dgz = dg * z; // r×r; for r = 1 this is ∂G·n_J, the denominator of (5.3)
-    let det = dgz.determinant();
-    let scale = (dg.norm() * z.norm()).max(f64::MIN_POSITIVE);
-    if det.abs() <= SINGULAR_RELATIVE * scale.powi(z.ncols() as i32) || !det.is_finite() {
-        return Err(SolveError::Algorithmic { det });
-    }
-    let inv = dgz.try_inverse().ok_or(SolveError::Algorithmic { det })?;
-    let v = inv * (dg * &y);
-    let qdot = y - z * v;
-    if qdot.iter().all(|x| x.is_finite()) {
-        Ok(qdot)
+/// Checks a runtime length against a solver's dimension.
+pub(crate) fn check_len(what: &str, found: usize, expected: usize) -> Result<(), SolveError> {
+    if found == expected {
+        Ok(())
     } else {
-        Err(SolveError::Algorithmic { det })
+        Err(SolveError::Dimension(format!("{what} has {found} entries, expected {expected}")))
+    }
+}
+
+/// Copies a slice into a vector of dimension `D`, checking that the lengths agree.
+pub(crate) fn to_dim<D: Dim>(
+    values: &[f64],
+    dim: D,
+    what: &str,
+) -> Result<OVector<f64, D>, SolveError>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    check_len(what, values.len(), dim.value())?;
+    Ok(OVector::<f64, D>::from_iterator_generic(dim, U1, values.iter().copied()))
+}
+
+/// A solver on static dimensions seen as one on `Dyn` vectors, for the trajectory engine and
+/// the CLI: lengths are checked, then the vectors are copied (two small copies per call).
+#[derive(Clone, Debug)]
+pub struct Dynamic<S, N: Dim, M: Dim> {
+    inner: S,
+    n: N,
+    m: M,
+}
+
+impl<S, N: Dim, M: Dim> Dynamic<S, N, M>
+where
+    S: VelocitySolver<N, M>,
+    DefaultAllocator: Allocator<N> + Allocator<M>,
+{
+    /// Wraps `inner`, whose dimensions are `n` and `m` (`U3`, `U2`, … or `Dyn(k)`); fails when
+    /// they disagree with the solver's own `dof` and `task_dim`.
+    pub fn new(inner: S, n: N, m: M) -> Result<Self, SolveError> {
+        check_len("the joint dimension", n.value(), inner.dof())?;
+        check_len("the task dimension", m.value(), inner.task_dim())?;
+        Ok(Dynamic { inner, n, m })
+    }
+
+    /// The wrapped solver.
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
+
+    #[allow(clippy::type_complexity, reason = "a pair of vectors, named by their dimensions")]
+    fn convert(
+        &self,
+        q: &DVector<f64>,
+        xdot: &DVector<f64>,
+    ) -> Result<(OVector<f64, N>, OVector<f64, M>), SolveError> {
+        Ok((to_dim(q.as_slice(), self.n, "q")?, to_dim(xdot.as_slice(), self.m, "ẋ")?))
+    }
+}
+
+impl<S, N: Dim, M: Dim> VelocitySolver for Dynamic<S, N, M>
+where
+    S: VelocitySolver<N, M>,
+    DefaultAllocator: Allocator<N> + Allocator<M>,
+{
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.inner.task_dim()
+    }
+
+    fn qdot(&self, q: &DVector<f64>, xdot: &DVector<f64>) -> Result<DVector<f64>, SolveError> {
+        let (q, xdot) = self.convert(q, xdot)?;
+        let v = self.inner.qdot(&q, &xdot)?;
+        Ok(DVector::from_column_slice(v.as_slice()))
+    }
+
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver> {
+        self.inner.constrained().map(|_| self as &dyn ConstrainedSolver)
+    }
+}
+
+impl<S, N: Dim, M: Dim> ConstrainedSolver for Dynamic<S, N, M>
+where
+    S: VelocitySolver<N, M>,
+    DefaultAllocator: Allocator<N> + Allocator<M>,
+{
+    fn rows(&self) -> usize {
+        self.inner.constrained().map_or(0, |c| c.rows())
+    }
+
+    fn residual(&self, q: &DVector<f64>) -> Result<Vec<f64>, SolveError> {
+        let q = to_dim(q.as_slice(), self.n, "q")?;
+        match self.inner.constrained() {
+            Some(c) => c.residual(&q),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    fn target(&self) -> Option<Vec<f64>> {
+        self.inner.constrained().and_then(|c| c.target())
+    }
+
+    fn qdot_with_rows(
+        &self,
+        q: &DVector<f64>,
+        xdot: &DVector<f64>,
+        rows_rhs: &[f64],
+    ) -> Result<DVector<f64>, SolveError> {
+        let (q, xdot) = self.convert(q, xdot)?;
+        let v = match self.inner.constrained() {
+            Some(c) => c.qdot_with_rows(&q, &xdot, rows_rhs)?,
+            None => self.inner.qdot(&q, &xdot)?,
+        };
+        Ok(DVector::from_column_slice(v.as_slice()))
+    }
+
+    fn regularity(&self, q: &DVector<f64>) -> Result<Regularity, SolveError> {
+        let q = to_dim(q.as_slice(), self.n, "q")?;
+        match self.inner.constrained() {
+            Some(c) => c.regularity(&q),
+            None => Err(SolveError::Dimension(format!(
+                "the law {} has no constraint rows",
+                self.name()
+            ))),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Vector2, Vector3, U2, U3};
 
-    #[test]
-    fn both_laws_agree_and_satisfy_the_rows() {
-        // A 2×3 J, its cross-product null vector and some ∂G.
-        let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.5, -0.3, 0.2, 1.1, 0.7]);
-        let r0 = j.row(0).transpose();
-        let r1 = j.row(1).transpose();
-        let n = nalgebra::Vector3::new(r0[0], r0[1], r0[2])
-            .cross(&nalgebra::Vector3::new(r1[0], r1[1], r1[2]));
-        let z = DMatrix::from_column_slice(3, 1, n.as_slice());
-        let dg = DMatrix::from_row_slice(1, 3, &[0.3, -0.8, 0.25]);
-        let mut je = DMatrix::zeros(3, 3);
-        je.rows_mut(0, 2).copy_from(&j);
-        je.rows_mut(2, 1).copy_from(&dg);
-        let xdot = [0.4, -0.2];
-        let a = extended_jacobian_qdot(&je, &xdot).unwrap();
-        let b = generalized_inverse_qdot(&j, &z, &dg, &xdot).unwrap();
-        assert!((&a - &b).norm() < 1e-12);
-        let jx = &j * &a;
-        assert!((jx[0] - 0.4).abs() < 1e-12 && (jx[1] + 0.2).abs() < 1e-12);
-        assert!((dg * &a)[0].abs() < 1e-12);
+    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
+        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
     }
 
     #[test]
-    fn singular_and_non_finite_inputs_are_errors() {
-        let je = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
-        assert!(matches!(extended_jacobian_qdot(&je, &[1.0]), Err(SolveError::Algorithmic { .. })));
-        let je = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
-        assert_eq!(extended_jacobian_qdot(&je, &[f64::NAN]), Err(SolveError::NonFinite("ẋ")));
-        let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
-        assert!(matches!(pseudo_inverse(&j), Err(SolveError::Kinematic { .. })));
+    fn dynamic_adapts_a_static_solver() {
+        let task = VectorTask::new(U3, U2, planar3r);
+        let law = PseudoInverse::new(task.clone());
+        let q = Vector3::new(0.3, 0.7, -0.4);
+        let xdot = Vector2::new(0.1, -0.2);
+        let expected = law.qdot(&q, &xdot).unwrap();
+        let dynamic = Dynamic::new(law.clone(), U3, U2).unwrap();
+        let v = dynamic
+            .qdot(&DVector::from_column_slice(q.as_slice()), &DVector::from_vec(vec![0.1, -0.2]))
+            .unwrap();
+        assert_eq!(v.as_slice(), expected.as_slice());
+        assert!(dynamic.constrained().is_none());
+        let short = DVector::from_vec(vec![0.3, 0.7]);
+        assert!(matches!(
+            dynamic.qdot(&short, &DVector::from_vec(vec![0.1, -0.2])),
+            Err(SolveError::Dimension(_))
+        ));
+        // Static dimensions are checked by the types; dynamic ones at construction.
+        let f = |q: &DVector<f64>| {
+            DVector::from_column_slice(planar3r(&Vector3::new(q[0], q[1], q[2])).as_slice())
+        };
+        let dyn_law = PseudoInverse::new(VectorTask::new(Dyn(3), Dyn(2), f));
+        assert!(Dynamic::new(dyn_law, Dyn(3), Dyn(3)).is_err());
+        let _ = law;
+        // A law with constraint rows keeps them through the adaptor.
+        let g = |q: &Vector3<f64>| q[1].sin().powi(2) + q[2].sin().powi(2);
+        let ej = ExtendedJacobianNumeric::new(task, g).unwrap();
+        let direct = ej.regularity(&q).unwrap();
+        let dynamic = Dynamic::new(ej, U3, U2).unwrap();
+        let c = dynamic.constrained().unwrap();
+        let qd = DVector::from_column_slice(q.as_slice());
+        assert_eq!(c.rows(), 1);
+        assert_eq!(c.regularity(&qd).unwrap(), direct);
+        assert!(direct.ratio > 0.0 && direct.ratio <= 1.0);
+        assert_eq!(c.target(), Some(vec![0.0]));
     }
 }

@@ -16,6 +16,7 @@ use kinsym::Graph;
 
 mod paper;
 mod problem;
+mod simulate;
 
 use problem::{derive, parse_list, parse_params, Problem};
 
@@ -58,6 +59,9 @@ enum Command {
         #[arg(long, default_value = "kinsym-paper")]
         out: std::path::PathBuf,
     },
+    /// Run velocity laws along a closed task path for some cycles: closure error per cycle,
+    /// tracking error, min σ(J), min |det J_e|, max |G| (text or JSON, and an SVG figure).
+    Simulate(simulate::SimulateArgs),
     /// Print the generated Rust solver module (or, with --stats, its operation counts).
     Emit {
         #[command(flatten)]
@@ -134,6 +138,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             let summary = paper::run(&dir)?;
             writeln!(out, "{summary}")?;
         }
+        Command::Simulate(args) => simulate::run(&args, out)?,
         Command::Emit { problem, name, stats } => {
             let d = derive(&mut graph, &problem)?;
             if stats {

@@ -1,0 +1,608 @@
+//! `kinsym simulate`: run velocity laws along a closed task path for some cycles and report
+//! whether the joints come back (the paper's Example 4.3 experiment, on any robot).
+//!
+//! The start is found by Newton on [f(q) ⊖ x(0); G(q)] = 0 from `--guess`, so it extremises g
+//! on its fibre; every law then starts from it. Laws run in parallel (rayon), with a progress
+//! bar when stderr is a terminal. Text or JSON goes to stdout, `--plot` writes an SVG (joint
+//! angles over the cycles, and the arm at the start of each cycle, for each law). A law that
+//! stops early (a singularity, a joint limit with `--limits error`) still reports what it
+//! measured, and the command then exits non-zero with one line naming the law, the time, the
+//! kind of singularity and its value.
+
+use std::cell::Cell;
+use std::f64::consts::TAU;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Context as _, Result};
+use clap::{Args, ValueEnum};
+use kinsym::derivation::Derivation;
+use kinsym::expr::{ExprId, Graph};
+use kinsym::kinematics::{Chain, Element, JointKind};
+use kinsym::objective::Objective;
+use kinsym::plot::{self, Chart, Series, Style};
+use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind, TaskPoint};
+use kinsym::trajectory::{
+    initial_configuration, simulate_with_progress, Constant, Ellipse, Integrator, LimitPolicy,
+    Lissajous, Options, OrientationCone, Path, Polyline, PosePath, Run,
+};
+use nalgebra::{DVector, Matrix3, Vector3};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+use crate::problem::{parse_list, parse_params, Problem};
+
+/// The arguments of `kinsym simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    problem: Problem,
+    /// The task path. Vector tasks (m coordinates): circle:C1,…,Cm,R · ellipse:C1,…,Cm,A,B ·
+    /// line:A1,…,Am,B1,…,Bm (open, once) · polyline:X,Y;X,Y;… (open) · polygon:X,Y;… (closed) ·
+    /// lissajous:C1,…,Cm,AX,AY,P,Q. Orientation: cone:ALPHA[,AX,AY,AZ]. Pose: the position
+    /// paths with 3 coordinates at the tip orientation of --guess, or cone:… at its position.
+    #[arg(long, allow_hyphen_values = true)]
+    path: String,
+    /// The number of cycles (1 for an open path).
+    #[arg(long, default_value_t = 1)]
+    cycles: usize,
+    /// extended_jacobian, generalized_inverse, pseudoinverse, null_space, dls, functional,
+    /// extended_jacobian_numeric, a comma-separated list of them, or all.
+    #[arg(long, default_value = "all")]
+    law: String,
+    /// The null-space gain k (climbs g for max:, descends it for min:).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1.0)]
+    gain: f64,
+    /// Closed-loop correction gain K: ẋ + K(x − f(q)), and −K·G in the extra rows.
+    #[arg(long, allow_hyphen_values = true)]
+    clik: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+    /// Write an SVG figure here.
+    #[arg(long, value_name = "OUT.svg")]
+    plot: Option<PathBuf>,
+    /// The duration of one cycle.
+    #[arg(long, allow_hyphen_values = true, default_value_t = TAU)]
+    period: f64,
+    /// The initial guess q1,…,qn for Newton (default 0.5 rad for every joint); for spatial
+    /// paths also the reference pose.
+    #[arg(long, value_name = "Q1,Q2,…", allow_hyphen_values = true)]
+    guess: Option<String>,
+    /// The integrator.
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Dopri)]
+    integrator: IntegratorKind,
+    /// Relative tolerance of the adaptive integrator (absolute: 1e-2 of it, in radians).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1e-10)]
+    tolerance: f64,
+    /// RK4 step (default: the period / 400).
+    #[arg(long, allow_hyphen_values = true)]
+    step: Option<f64>,
+    /// DLS damping λ.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
+    damping: f64,
+    /// Adaptive DLS: damp only below this smallest singular value.
+    #[arg(long, allow_hyphen_values = true)]
+    damping_threshold: Option<f64>,
+    /// The functional constraint's relations h(q), separated by ';' (default: lock the last r
+    /// joints); the paper's example is "q2+q3".
+    #[arg(long, allow_hyphen_values = true)]
+    constraint: Option<String>,
+    /// What to do when a joint leaves its limits: warn (default), error, ignore.
+    #[arg(long, value_enum, default_value_t = Limits::Warn)]
+    limits: Limits,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorKind {
+    Rk4,
+    Dopri,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Limits {
+    Warn,
+    Error,
+    Ignore,
+}
+
+/// The laws named by `--law`.
+fn parse_laws(text: &str) -> Result<Vec<Law>> {
+    if text.trim() == "all" {
+        return Ok(Law::ALL.to_vec());
+    }
+    text.split(',')
+        .map(|name| {
+            Law::from_name(name.trim()).ok_or_else(|| {
+                let known: Vec<&str> = Law::ALL.iter().map(|l| l.name()).collect();
+                anyhow!("--law: unknown law '{}'; known: {}, all", name.trim(), known.join(", "))
+            })
+        })
+        .collect()
+}
+
+/// A list of numbers after `kind:`, with its count checked.
+fn numbers(kind: &str, body: &str, counts: &[usize], meaning: &str) -> Result<Vec<f64>> {
+    let v = parse_list(body, &format!("--path {kind}"))?;
+    if !counts.contains(&v.len()) {
+        bail!("--path {kind}: expected {meaning}, got {} numbers", v.len());
+    }
+    Ok(v)
+}
+
+/// Points separated by ';'.
+fn points(kind: &str, body: &str, dim: usize) -> Result<Vec<Vec<f64>>> {
+    body.split(';')
+        .map(|p| {
+            let v = parse_list(p, &format!("--path {kind}"))?;
+            if v.len() != dim {
+                bail!("--path {kind}: each point needs {dim} coordinates, got {}", v.len());
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+type BoxedPath = Box<dyn Path + Send + Sync>;
+
+/// A vector path in `dim` coordinates.
+fn vector_path(kind: &str, body: &str, dim: usize, period: f64) -> Result<BoxedPath> {
+    let path: BoxedPath = match kind {
+        "circle" => {
+            let v = numbers(kind, body, &[dim + 1], &format!("{dim} centre coordinates and a radius"))?;
+            Box::new(Ellipse::circle(&v[..dim], v[dim], period)?)
+        }
+        "ellipse" => {
+            let v = numbers(kind, body, &[dim + 2], &format!("{dim} centre coordinates and two semi-axes"))?;
+            Box::new(Ellipse::new(&v[..dim], v[dim], v[dim + 1], period)?)
+        }
+        "line" => {
+            let v = numbers(kind, body, &[2 * dim], &format!("two points of {dim} coordinates"))?;
+            Box::new(Polyline::segment(&v[..dim], &v[dim..], period)?)
+        }
+        "polyline" => Box::new(Polyline::open(&points(kind, body, dim)?, period)?),
+        "polygon" => Box::new(Polyline::closed(&points(kind, body, dim)?, period)?),
+        "lissajous" => {
+            let v = numbers(kind, body, &[dim + 4], &format!("{dim} centre coordinates, AX, AY, P, Q"))?;
+            let freq = |x: f64| -> Result<u32> {
+                if x >= 1.0 && x.fract() == 0.0 && x <= 1000.0 {
+                    Ok(x as u32)
+                } else {
+                    bail!("--path lissajous: frequencies must be whole numbers from 1, got {x}")
+                }
+            };
+            let (p, q) = (freq(v[dim + 2])?, freq(v[dim + 3])?);
+            Box::new(Lissajous::new(&v[..dim], (v[dim], v[dim + 1]), (p, q), TAU / 4.0, period)?)
+        }
+        _ => bail!(
+            "--path: unknown path '{kind}'; known: circle, ellipse, line, polyline, polygon, lissajous, cone"
+        ),
+    };
+    Ok(path)
+}
+
+/// An orientation cone about the reference orientation.
+fn cone(body: &str, reference: Matrix3<f64>, period: f64) -> Result<BoxedPath> {
+    let v = numbers("cone", body, &[1, 4], "ALPHA or ALPHA,AX,AY,AZ")?;
+    let axis = if v.len() == 4 { Vector3::new(v[1], v[2], v[3]) } else { Vector3::z() };
+    Ok(Box::new(OrientationCone::new(reference, axis, v[0], period)?))
+}
+
+/// The path of `--path` for a task of `kind` and dimension `m`.
+fn parse_path(
+    text: &str,
+    kind: TaskKind,
+    m: usize,
+    period: f64,
+    reference: (Vector3<f64>, Matrix3<f64>),
+) -> Result<BoxedPath> {
+    let (name, body) = text.split_once(':').ok_or_else(|| {
+        anyhow!("--path: expected KIND:NUMBERS such as circle:1.5,0,0.5, got '{text}'")
+    })?;
+    let name = name.trim();
+    Ok(match kind {
+        TaskKind::Vector => vector_path(name, body, m, period)?,
+        TaskKind::Orientation => match name {
+            "cone" => cone(body, reference.1, period)?,
+            _ => bail!("--path: the orientation task takes cone:ALPHA[,AX,AY,AZ], got '{name}'"),
+        },
+        TaskKind::Pose => {
+            let (p, r) = reference;
+            if name == "cone" {
+                let position = TaskPoint::Vector(DVector::from_column_slice(p.as_slice()));
+                Box::new(PosePath::new(
+                    Box::new(Constant::new(position, period)?),
+                    cone(body, r, period)?,
+                )?)
+            } else {
+                // The orientation is held; the pose path is open if the position path is.
+                let position = vector_path(name, body, 3, period)?;
+                let orientation = Box::new(Constant::new(TaskPoint::Orientation(r), period)?);
+                Box::new(PosePath::new(position, orientation)?)
+            }
+        }
+    })
+}
+
+/// The joint origins and the tip of the chain as expressions, for drawing the arm.
+fn arm_points(graph: &mut Graph, chain: &Chain, joints: &[kinsym::expr::SymbolId]) -> Vec<ExprId> {
+    let mut frame = kinsym::kinematics::Transform::identity(graph);
+    let mut out = Vec::new();
+    let mut q = joints.iter();
+    for element in chain.elements() {
+        match element {
+            Element::Fixed(t) => frame = frame.then(graph, t),
+            Element::Joint(joint) => {
+                out.extend(frame.translation);
+                let qi = match q.next() {
+                    Some(&s) => graph.sym(s),
+                    None => graph.int(0),
+                };
+                let motion = joint.motion(graph, qi);
+                frame = frame.then(graph, &motion);
+            }
+        }
+    }
+    out.extend(frame.translation);
+    // A stub along the tip's z axis, so that orientations show (the wrist has no links).
+    out.extend([frame.rotation[0][2], frame.rotation[1][2], frame.rotation[2][2]]);
+    out
+}
+
+/// One law's result, with the error it stopped on.
+struct Outcome {
+    law: Law,
+    run: std::result::Result<Run, String>,
+}
+
+fn json_number(x: f64) -> Value {
+    // serde_json writes non-finite numbers as null.
+    json!(x)
+}
+
+fn run_json(outcome: &Outcome) -> Value {
+    match &outcome.run {
+        Ok(run) => {
+            let m = &run.metrics;
+            json!({
+                "law": outcome.law.name(),
+                "closure_error": m.closure_error,
+                "tracking_error_max": json_number(m.tracking_error_max),
+                "min_sigma_J": json_number(m.min_sigma_j),
+                "min_abs_det_Je": json_number(m.min_abs_det_je),
+                "G_max": json_number(m.g_max),
+                "max_qdot": json_number(m.max_qdot),
+                "steps": run.steps,
+                "q0": run.cycle_starts[0].as_slice(),
+                "q_final": run.q_final().as_slice(),
+                "stopped": run.stopped.as_ref().map(|e| e.to_string()),
+                "warnings": run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            })
+        }
+        Err(e) => json!({ "law": outcome.law.name(), "error": e }),
+    }
+}
+
+fn sci(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2e}")
+    } else {
+        "—".into()
+    }
+}
+
+fn text_table(outcomes: &[Outcome]) -> String {
+    let mut s = format!(
+        "{:<26} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  status\n",
+        "law",
+        "cycles",
+        "closure",
+        "max clos.",
+        "tracking",
+        "min σ(J)",
+        "min|detJe|",
+        "max |G|",
+        "max |q̇|"
+    );
+    for o in outcomes {
+        match &o.run {
+            Ok(run) => {
+                let m = &run.metrics;
+                let last = m.closure_error.last().copied().unwrap_or(f64::NAN);
+                let max = m.closure_error.iter().copied().fold(f64::NAN, f64::max);
+                let status = match &run.stopped {
+                    Some(e) => format!("stopped {e}"),
+                    None => "ok".into(),
+                };
+                s.push_str(&format!(
+                    "{:<26} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  {status}\n",
+                    o.law.name(),
+                    m.closure_error.len(),
+                    sci(last),
+                    sci(max),
+                    sci(m.tracking_error_max),
+                    sci(m.min_sigma_j),
+                    sci(m.min_abs_det_je),
+                    sci(m.g_max),
+                    sci(m.max_qdot),
+                ));
+            }
+            Err(e) => s.push_str(&format!("{:<26} failed to start: {e}\n", o.law.name())),
+        }
+    }
+    s
+}
+
+/// The figure: for each law, the joint angles over the cycles and the arm at each cycle start.
+fn figure(
+    outcomes: &[Outcome],
+    arm: &TapeFunction,
+    planar: bool,
+    path: &dyn Path,
+) -> Result<String> {
+    let mut charts = Vec::new();
+    let period = path.period();
+    // The path in the drawing plane (for vector tasks with ≥ 2 coordinates and poses).
+    let trace: Vec<(f64, f64)> = (0..=200)
+        .map(|i| path.sample(period * i as f64 / 200.0).0)
+        .filter_map(|x| match x {
+            TaskPoint::Vector(v) if v.len() >= 2 && planar => Some((v[0], v[1])),
+            TaskPoint::Vector(v) if v.len() >= 3 => Some((v[0], v[2])),
+            TaskPoint::Pose { position, .. } => Some((position.x, position.z)),
+            _ => None,
+        })
+        .collect();
+    let (ax, ay) = if planar { ("x", "y") } else { ("x", "z") };
+    for o in outcomes {
+        let Ok(run) = &o.run else { continue };
+        let n = run.samples.first().map_or(0, |s| s.q.len());
+        let mut angles =
+            Chart::new(&format!("{}: joint angles", o.law.name()), "t / T (cycles)", "q (rad)");
+        // At most ~2000 points per curve: the figure stays small and looks the same.
+        let stride = run.samples.len().div_ceil(2000).max(1);
+        for i in 0..n {
+            let points = run
+                .samples
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| k % stride == 0 || k + 1 == run.samples.len())
+                .map(|(_, s)| (s.t / period, s.q[i]))
+                .collect();
+            angles = angles.with_series(Series::line(&format!("q{}", i + 1), points));
+        }
+        let mut drawing = Chart::new(&format!("{}: arm at each cycle start", o.law.name()), ax, ay)
+            .with_equal_aspect();
+        if !trace.is_empty() {
+            drawing = drawing
+                .with_series(Series::line("path", trace.clone()).with_color((170, 170, 170)));
+        }
+        let count = run.cycle_starts.len();
+        for (k, q) in run.cycle_starts.iter().enumerate() {
+            let Ok(values) = arm.eval(q.as_slice()) else { continue };
+            let (a, b) = if planar { (0, 1) } else { (0, 2) };
+            let mut pts: Vec<(f64, f64)> = values.chunks(3).map(|p| (p[a], p[b])).collect();
+            // The last chunk is the tip's z axis: draw it as a short stub from the tip.
+            if let (Some(axis), Some(&tip)) = (pts.pop(), pts.last()) {
+                if !planar {
+                    let reach = pts.iter().fold(0.0f64, |r, p| r.max(p.0.hypot(p.1))).max(0.5);
+                    pts.push((tip.0 + 0.2 * reach * axis.0, tip.1 + 0.2 * reach * axis.1));
+                }
+            }
+            // Light to dark over the cycles.
+            let shade = if count > 1 { k as f64 / (count - 1) as f64 } else { 1.0 };
+            let c = |lo: f64, hi: f64| (lo + (hi - lo) * shade) as u8;
+            let label = if k == 0 || k + 1 == count { format!("k = {k}") } else { String::new() };
+            drawing = drawing.with_series(
+                Series::line(&label, pts).with_style(Style::LineWithMarkers).with_color((
+                    c(160.0, 20.0),
+                    c(190.0, 60.0),
+                    c(230.0, 140.0),
+                )),
+            );
+        }
+        if run.stopped.is_some() {
+            if let Ok(values) = arm.eval(run.q_final().as_slice()) {
+                let (a, b) = if planar { (0, 1) } else { (0, 2) };
+                let mut pts: Vec<(f64, f64)> = values.chunks(3).map(|p| (p[a], p[b])).collect();
+                pts.pop();
+                drawing = drawing.with_series(
+                    Series::line("where it stopped", pts)
+                        .with_style(Style::LineWithMarkers)
+                        .with_color((214, 39, 40)),
+                );
+            }
+        }
+        charts.push(angles);
+        charts.push(drawing);
+    }
+    if charts.is_empty() {
+        bail!("--plot: no law produced a trajectory to draw");
+    }
+    Ok(plot::render(&charts, 2, (560, 330))?)
+}
+
+/// Runs `kinsym simulate`.
+pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
+    let laws_wanted = parse_laws(&args.law)?;
+    if args.cycles == 0 {
+        bail!("--cycles must be at least 1");
+    }
+    if !(args.period.is_finite() && args.period > 0.0) {
+        bail!("--period must be finite and positive, got {}", args.period);
+    }
+    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
+        bail!("--tolerance must be finite and positive, got {}", args.tolerance);
+    }
+    if !(args.gain.is_finite() && args.gain >= 0.0) {
+        bail!("--gain must be finite and ≥ 0, got {}", args.gain);
+    }
+    let mut graph = Graph::new();
+    let p = &args.problem;
+    let (chain, default_task) =
+        Chain::load(&mut graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
+    let task = p.task.unwrap_or(default_task);
+    let model = chain.model(&mut graph, task)?;
+    let objective = Objective::parse(&p.objective)?;
+    let d = Derivation::new(&mut graph, model, objective)?;
+    let params = parse_params(p.param.as_deref())?;
+    let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let unbound = "the robot has symbolic parameters: give their values with --param";
+    let mut laws = Laws::new(&graph, &d, &params).context(unbound)?;
+    if let Some(text) = &args.constraint {
+        let relations = text
+            .split(';')
+            .map(|r| {
+                kinsym::parse::parse(&mut graph, r.trim())
+                    .map_err(|e| anyhow!("--constraint '{}': {e}", r.trim()))
+            })
+            .collect::<Result<Vec<ExprId>>>()?;
+        laws = laws.with_relations(&graph, &d, &relations, &params).context("--constraint")?;
+    }
+    let arm_exprs = arm_points(&mut graph, &chain, &d.model.joints);
+    let arm = TapeFunction::new(&graph, &d.model.joints, &arm_exprs, &params).context(unbound)?;
+    let model = laws.model();
+    let (n, m) = (model.dof(), model.task_dim());
+    let guess = match &args.guess {
+        Some(text) => parse_list(text, "--guess")?,
+        None => vec![0.5; n],
+    };
+    if guess.len() != n {
+        bail!("--guess: the robot has {n} joints, got {} values", guess.len());
+    }
+    let guess = DVector::from_vec(guess);
+    let reference = model.kinematics().pose(guess.as_slice()).context("the pose at --guess")?;
+    let path = parse_path(&args.path, model.kind(), m, args.period, reference)?;
+    if !path.is_closed() && args.cycles > 1 {
+        bail!("--cycles: the path '{}' is open and runs once", args.path);
+    }
+    let (x0, _) = path.sample(0.0);
+    let start = initial_configuration(model, &x0, &guess)
+        .with_context(|| format!("the initial configuration for the start of {}", args.path))?;
+    // Newton finds an extremum of g on the fibre, which may be of the other kind.
+    let extremum = match start.curvature {
+        Some(c) if c < 0.0 => format!(", a maximum of g on its fibre (d²g/ds² = {c:.3e})"),
+        Some(c) if c > 0.0 => format!(", a minimum of g on its fibre (d²g/ds² = {c:.3e})"),
+        _ => String::new(),
+    };
+    let wanted_max = matches!(d.objective.sense(), kinsym::objective::Sense::Maximize);
+    if let Some(c) = start.curvature {
+        if (c > 0.0 && wanted_max) || (c < 0.0 && !wanted_max) {
+            let (found, asked) = if wanted_max { ("minimum", "max") } else { ("maximum", "min") };
+            eprintln!(
+                "warning: q(0) is a {found} of g on its fibre, the objective is to {asked}imise it: try another --guess"
+            );
+        }
+    }
+    let integrator = match args.integrator {
+        IntegratorKind::Dopri => {
+            Integrator::DormandPrince { rtol: args.tolerance, atol: args.tolerance * 1e-2 }
+        }
+        IntegratorKind::Rk4 => Integrator::Rk4 { step: args.step.unwrap_or(args.period / 400.0) },
+    };
+    let policy = match args.limits {
+        Limits::Warn => LimitPolicy::Warn,
+        Limits::Error => LimitPolicy::Error,
+        Limits::Ignore => LimitPolicy::Ignore,
+    };
+    let periodic = chain.joints().map(|j| j.kind == JointKind::Revolute).collect();
+    let options = Options::default()
+        .with_cycles(args.cycles)
+        .with_integrator(integrator)
+        .with_clik(args.clik)
+        .with_limits(d.model.limits.clone(), policy)
+        .with_periodic(periodic);
+    let settings = LawSettings {
+        gain: args.gain,
+        damping: args.damping,
+        damping_threshold: args.damping_threshold,
+        ..LawSettings::default()
+    };
+    let built = laws_wanted
+        .iter()
+        .map(|&law| laws.build(law, &settings).map(|s| (law, s)))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .context("building the laws")?;
+
+    let total = (laws_wanted.len() as f64 * args.cycles as f64 * path.period() * 1000.0) as u64;
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(total.max(1));
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("simulating {bar:30} {percent}% {elapsed}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let outcomes: Vec<Outcome> = built
+        .par_iter()
+        .map(|(law, solver)| {
+            let done = Cell::new(0u64);
+            let progress = |t: f64| {
+                let now = (t * 1000.0) as u64;
+                bar.inc(now.saturating_sub(done.get()));
+                done.set(now);
+            };
+            let run =
+                simulate_with_progress(&**solver, model, &*path, &start.q, &options, &progress)
+                    .map_err(|e| e.to_string());
+            Outcome { law: *law, run }
+        })
+        .collect();
+    bar.finish_and_clear();
+
+    for o in &outcomes {
+        if let Ok(run) = &o.run {
+            for w in &run.warnings {
+                eprintln!("warning: {}: {w}", o.law.name());
+            }
+        }
+    }
+    match args.format {
+        Format::Json => {
+            let v = Value::Array(outcomes.iter().map(run_json).collect());
+            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        }
+        Format::Text => {
+            let q0: Vec<String> = start.q.iter().map(|v| format!("{v:.6}")).collect();
+            writeln!(
+                out,
+                "robot {}, objective {}, path {}, {} cycle(s) of period {:.6}\nq(0) = ({}) on G = 0{extremum} (Newton: {} iterations, residual {:.1e})\nclosure = ‖q(kT) − q(0)‖ in rad\n",
+                p.robot,
+                p.objective,
+                args.path,
+                args.cycles,
+                args.period,
+                q0.join(", "),
+                start.iterations,
+                start.residual
+            )?;
+            out.write_all(text_table(&outcomes).as_bytes())?;
+        }
+    }
+    if let Some(file) = &args.plot {
+        let planar = matches!(
+            task,
+            kinsym::kinematics::Task::PlanarPosition | kinsym::kinematics::Task::PlanarPose
+        );
+        let svg = figure(&outcomes, &arm, planar, &*path)?;
+        std::fs::write(file, svg).with_context(|| format!("writing {}", file.display()))?;
+    }
+    let stopped: Vec<String> = outcomes
+        .iter()
+        .filter_map(|o| match &o.run {
+            Ok(run) => run.stopped.as_ref().map(|e| format!("{} stopped {e}", o.law.name())),
+            Err(e) => Some(format!("{}: {e}", o.law.name())),
+        })
+        .collect();
+    if !stopped.is_empty() {
+        bail!("{}", stopped.join("; "));
+    }
+    Ok(())
+}

@@ -1,0 +1,144 @@
+//! The laws on dense dynamic matrices whose entries were computed elsewhere (by the
+//! [`crate::evaluation::Evaluator`] for `kinsym eval`): (4.3), the pseudoinverse and
+//! (5.2)–(5.3) generalised to r ≥ 1. Every law returns an error instead of a non-finite
+//! velocity.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::SolveError;
+
+fn check_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), SolveError> {
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(SolveError::NonFinite(what))
+    }
+}
+
+/// Relative size below which a pivot counts as zero: a few hundred ulps of the matrix scale.
+const SINGULAR_RELATIVE: f64 = 1e-13;
+
+/// (4.3): q̇ = J_e⁻¹ [ẋ; 0] for a square J_e whose first m rows are J.
+pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector<f64>, SolveError> {
+    let n = je.nrows();
+    if je.ncols() != n || xdot.len() > n {
+        return Err(SolveError::Dimension(format!(
+            "J_e is {}×{}, ẋ has {} entries",
+            je.nrows(),
+            je.ncols(),
+            xdot.len()
+        )));
+    }
+    check_finite(je, "J_e")?;
+    if !xdot.iter().all(|x| x.is_finite()) {
+        return Err(SolveError::NonFinite("ẋ"));
+    }
+    let mut rhs = DVector::zeros(n);
+    rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
+    let lu = je.clone().full_piv_lu();
+    let det = lu.determinant();
+    let scale = je.norm().max(f64::MIN_POSITIVE);
+    if det.abs() <= SINGULAR_RELATIVE * scale.powi(n as i32) || !det.is_finite() {
+        return Err(SolveError::Algorithmic { det });
+    }
+    lu.solve(&rhs)
+        .filter(|v| v.iter().all(|x| x.is_finite()))
+        .ok_or(SolveError::Algorithmic { det })
+}
+
+/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (m < n).
+pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
+    check_finite(j, "J")?;
+    let sigma_min = j.singular_values().min();
+    if sigma_min <= SINGULAR_RELATIVE.sqrt() * j.norm().max(f64::MIN_POSITIVE) {
+        return Err(SolveError::Kinematic { sigma_min });
+    }
+    let jjt = j * j.transpose();
+    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min })?;
+    Ok(j.transpose() * inv)
+}
+
+/// (5.2)–(5.3) generalised to r ≥ 1: q̇ = J⁺ẋ − Z (∂G Z)⁻¹ ∂G J⁺ẋ, where Z (n×r) spans the null
+/// space of J and ∂G is r×n. For r = 1 this is J⁺ẋ − v·n_J with
+/// v = (∂G·J⁺ẋ)/(∂G·n_J).
+pub fn generalized_inverse_qdot(
+    j: &DMatrix<f64>,
+    z: &DMatrix<f64>,
+    dg: &DMatrix<f64>,
+    xdot: &[f64],
+) -> Result<DVector<f64>, SolveError> {
+    if xdot.len() != j.nrows()
+        || z.nrows() != j.ncols()
+        || dg.ncols() != j.ncols()
+        || dg.nrows() != z.ncols()
+    {
+        return Err(SolveError::Dimension(format!(
+            "J {}×{}, Z {}×{}, ∂G {}×{}, ẋ {}",
+            j.nrows(),
+            j.ncols(),
+            z.nrows(),
+            z.ncols(),
+            dg.nrows(),
+            dg.ncols(),
+            xdot.len()
+        )));
+    }
+    check_finite(z, "Z")?;
+    check_finite(dg, "∂G/∂q")?;
+    if !xdot.iter().all(|x| x.is_finite()) {
+        return Err(SolveError::NonFinite("ẋ"));
+    }
+    let j_pinv = pseudo_inverse(j)?;
+    let y = &j_pinv * DVector::from_column_slice(xdot);
+    let dgz = dg * z; // r×r; for r = 1 this is ∂G·n_J, the denominator of (5.3)
+    let det = dgz.determinant();
+    let scale = (dg.norm() * z.norm()).max(f64::MIN_POSITIVE);
+    if det.abs() <= SINGULAR_RELATIVE * scale.powi(z.ncols() as i32) || !det.is_finite() {
+        return Err(SolveError::Algorithmic { det });
+    }
+    let inv = dgz.try_inverse().ok_or(SolveError::Algorithmic { det })?;
+    let v = inv * (dg * &y);
+    let qdot = y - z * v;
+    if qdot.iter().all(|x| x.is_finite()) {
+        Ok(qdot)
+    } else {
+        Err(SolveError::Algorithmic { det })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_laws_agree_and_satisfy_the_rows() {
+        // A 2×3 J, its cross-product null vector and some ∂G.
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.5, -0.3, 0.2, 1.1, 0.7]);
+        let r0 = j.row(0).transpose();
+        let r1 = j.row(1).transpose();
+        let n = nalgebra::Vector3::new(r0[0], r0[1], r0[2])
+            .cross(&nalgebra::Vector3::new(r1[0], r1[1], r1[2]));
+        let z = DMatrix::from_column_slice(3, 1, n.as_slice());
+        let dg = DMatrix::from_row_slice(1, 3, &[0.3, -0.8, 0.25]);
+        let mut je = DMatrix::zeros(3, 3);
+        je.rows_mut(0, 2).copy_from(&j);
+        je.rows_mut(2, 1).copy_from(&dg);
+        let xdot = [0.4, -0.2];
+        let a = extended_jacobian_qdot(&je, &xdot).unwrap();
+        let b = generalized_inverse_qdot(&j, &z, &dg, &xdot).unwrap();
+        assert!((&a - &b).norm() < 1e-12);
+        let jx = &j * &a;
+        assert!((jx[0] - 0.4).abs() < 1e-12 && (jx[1] + 0.2).abs() < 1e-12);
+        assert!((dg * &a)[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn singular_and_non_finite_inputs_are_errors() {
+        let je = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(matches!(extended_jacobian_qdot(&je, &[1.0]), Err(SolveError::Algorithmic { .. })));
+        let je = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(extended_jacobian_qdot(&je, &[f64::NAN]), Err(SolveError::NonFinite("ẋ")));
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
+        assert!(matches!(pseudo_inverse(&j), Err(SolveError::Kinematic { .. })));
+    }
+}

@@ -1,0 +1,416 @@
+//! (4.3) by finite differences: the "numeric extended Jacobian" baseline that the generated
+//! solvers are benchmarked against.
+//!
+//! From closures for f (a [`TaskFunction`]) and g (an [`ObjectiveFunction`]) only:
+//! J by central differences of f; n_J (r = 1) or the partitioned-adjugate basis Z (r > 1) from
+//! J by determinants of column subsets, as in [`crate::derivation`]; G = Zᵀ∇g; ∂G/∂q by a
+//! second, outer difference of G; then J_e = [J; ∂G/∂q] is solved by LU with partial
+//! pivoting. Nothing is allocated for static dimensions (the null-space basis and G live in
+//! n×n and n-vector storage, using r columns and r entries), and the cost is what a user
+//! without symbolic derivatives would pay: 2n evaluations of G for ∂G/∂q (4n with
+//! [`Stencil::Richardson`]), each of 2n evaluations of f and of g.
+//!
+//! Accuracy: G carries the ~1e-11 error of the inner differences, so the outer step trades that
+//! noise against truncation: h ≈ 2e-4 for central differences (error ≈ 1e-7 in ∂G/∂q) and
+//! h ≈ 5e-3 for the fourth-order Richardson stencil (≈ 1e-9). The error in ∂G/∂q is not a
+//! gradient, so the motion leaves G = 0 slowly and a closed path closes only to about that
+//! accuracy; the derivation-backed [`super::ExtendedJacobian`] has no such floor.
+
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
+
+use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place, null_basis, singular_range};
+use super::pinv::check_inputs;
+use super::task::fd_step;
+use super::{
+    check_finite, check_len, to_dim, ConstrainedSolver, Linearization, Model, ObjectiveFunction,
+    Regularity, SolveError, SolverAlloc, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
+    DEFAULT_SINGULAR_RATIO,
+};
+
+/// The outer difference for ∂G/∂q.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Stencil {
+    /// Second-order central differences (2n evaluations of G): half the cost, but ∂G/∂q is
+    /// only ≈ 1e-7 accurate, and that noise makes tight adaptive integration crawl.
+    Central,
+    /// Fourth-order Richardson extrapolation of central differences (4n evaluations of G),
+    /// ≈ 1e-9 accurate: the default.
+    #[default]
+    Richardson,
+}
+
+impl Stencil {
+    /// The relative outer step (see the module documentation).
+    fn step(self) -> f64 {
+        match self {
+            Stencil::Central => 2e-4,
+            Stencil::Richardson => 5e-3,
+        }
+    }
+}
+
+/// J (m×n) and G (in the first r entries of an n-vector).
+type WithConstraint<T> = (
+    OMatrix<f64, <T as TaskFunction>::Task, <T as TaskFunction>::Dof>,
+    OVector<f64, <T as TaskFunction>::Dof>,
+);
+
+/// J_e (n×n) and G (in the first r entries of an n-vector).
+type Extended<T> = (
+    OMatrix<f64, <T as TaskFunction>::Dof, <T as TaskFunction>::Dof>,
+    OVector<f64, <T as TaskFunction>::Dof>,
+);
+
+/// (4.3) with J and ∂G/∂q by finite differences of closures for f and g.
+#[derive(Clone, Debug)]
+pub struct ExtendedJacobianNumeric<T, G> {
+    task: T,
+    objective: G,
+    stencil: Stencil,
+    ratio: f64,
+}
+
+impl<T, G> ExtendedJacobianNumeric<T, G>
+where
+    T: TaskFunction,
+    G: ObjectiveFunction<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    /// The law for a task and objective; fails without redundancy (n ≤ m).
+    pub fn new(task: T, objective: G) -> Result<Self, SolveError> {
+        let (n, m) = task.dims();
+        if n.value() <= m.value() {
+            return Err(SolveError::Dimension(format!(
+                "no redundancy: {} joints and {} task coordinates",
+                n.value(),
+                m.value()
+            )));
+        }
+        Ok(ExtendedJacobianNumeric {
+            task,
+            objective,
+            stencil: Stencil::default(),
+            ratio: DEFAULT_SINGULAR_RATIO,
+        })
+    }
+
+    /// Chooses the outer difference stencil.
+    #[must_use]
+    pub fn with_stencil(mut self, stencil: Stencil) -> Self {
+        self.stencil = stencil;
+        self
+    }
+
+    /// Sets the threshold on the Hadamard ratio of J_e (and on σ_min/σ_max of J) below which
+    /// the matrix counts as singular.
+    #[must_use]
+    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+
+    /// The task function.
+    pub fn task(&self) -> &T {
+        &self.task
+    }
+
+    fn n(&self) -> usize {
+        self.task.dims().0.value()
+    }
+
+    fn m(&self) -> usize {
+        self.task.dims().1.value()
+    }
+
+    /// J and G at q (G in the first r entries of an n-vector).
+    fn constraint(&self, q: &OVector<f64, T::Dof>) -> Result<WithConstraint<T>, SolveError> {
+        let j = self.task.jacobian(q)?;
+        let grad = self.objective.gradient(q);
+        check_finite(&grad, "∇g")?;
+        let z = null_basis(&j);
+        let mut g = grad.clone();
+        g.fill(0.0);
+        for k in 0..self.n() - self.m() {
+            g[k] = z.column(k).dot(&grad); // G = Zᵀ∇g, §4
+        }
+        Ok((j, g))
+    }
+
+    /// J_e = [J; ∂G/∂q] and G at q.
+    fn extended(&self, q: &OVector<f64, T::Dof>) -> Result<Extended<T>, SolveError> {
+        let (n, m) = (self.n(), self.m());
+        let (n_dim, _) = self.task.dims();
+        let (j, g) = self.constraint(q)?;
+        let mut je = OMatrix::<f64, T::Dof, T::Dof>::zeros_generic(n_dim, n_dim);
+        for row in 0..m {
+            for col in 0..n {
+                je[(row, col)] = j[(row, col)];
+            }
+        }
+        let mut qs = q.clone();
+        let g_at = |qs: &mut OVector<f64, T::Dof>, i: usize, x: f64| {
+            qs[i] = x;
+            let g = self.constraint(qs).map(|(_, g)| g);
+            qs[i] = q[i];
+            g
+        };
+        for i in 0..n {
+            let h = fd_step(q[i], self.stencil.step());
+            let (plus, minus) = (q[i] + h, q[i] - h);
+            let central = (g_at(&mut qs, i, plus)? - g_at(&mut qs, i, minus)?) / (plus - minus);
+            let column = match self.stencil {
+                Stencil::Central => central,
+                Stencil::Richardson => {
+                    let (plus2, minus2) = (q[i] + 2.0 * h, q[i] - 2.0 * h);
+                    let wide =
+                        (g_at(&mut qs, i, plus2)? - g_at(&mut qs, i, minus2)?) / (plus2 - minus2);
+                    // D(h) − (D(2h) − D(h))/3 cancels the h² term of the central difference.
+                    &central + (&central - wide) / 3.0
+                }
+            };
+            for k in 0..n - m {
+                je[(m + k, i)] = column[k];
+            }
+        }
+        check_finite(&je, "J_e")?;
+        Ok((je, g))
+    }
+
+    /// Solves J_e q̇ = [ẋ; rows], classifying a singular J_e.
+    fn solve(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+        rows: &[f64],
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        let (n, m) = (self.n(), self.m());
+        check_inputs(q, xdot, n, m)?;
+        check_len("the constraint right-hand side", rows.len(), n - m)?;
+        let (mut je, mut rhs) = self.extended(q)?;
+        for i in 0..m {
+            rhs[i] = xdot[i];
+        }
+        for (k, &b) in rows.iter().enumerate() {
+            rhs[m + k] = b;
+        }
+        let je_copy = je.clone();
+        let det = lu_solve_in_place(&mut je, &mut rhs);
+        if hadamard_ratio(det, &je_copy) <= self.ratio || !rhs.iter().all(|v| v.is_finite()) {
+            return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
+        }
+        Ok(rhs)
+    }
+}
+
+/// The error for a singular J_e: kinematic when J itself is rank deficient (Prop. 4.2's
+/// "J has full rank" fails), algorithmic otherwise.
+pub(crate) fn classify<R: nalgebra::Dim, C: nalgebra::Dim>(
+    j: &OMatrix<f64, R, C>,
+    det: f64,
+    ratio: f64,
+) -> SolveError
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<R, C>,
+{
+    let (sigma_min, sigma_max) = singular_range(j);
+    if sigma_max == 0.0 || sigma_min <= ratio.sqrt() * sigma_max {
+        SolveError::Kinematic { sigma_min }
+    } else {
+        SolveError::Algorithmic { det }
+    }
+}
+
+impl<T, G> VelocitySolver<T::Dof, T::Task> for ExtendedJacobianNumeric<T, G>
+where
+    T: TaskFunction,
+    G: ObjectiveFunction<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    fn name(&self) -> &str {
+        "extended_jacobian_numeric"
+    }
+
+    fn dof(&self) -> usize {
+        self.n()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.m()
+    }
+
+    fn qdot(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        let zeros = [0.0; 8];
+        let r = self.n() - self.m();
+        if r <= zeros.len() {
+            self.solve(q, xdot, &zeros[..r])
+        } else {
+            self.solve(q, xdot, &vec![0.0; r])
+        }
+    }
+
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver<T::Dof, T::Task>> {
+        Some(self)
+    }
+}
+
+impl<T, G> ConstrainedSolver<T::Dof, T::Task> for ExtendedJacobianNumeric<T, G>
+where
+    T: TaskFunction,
+    G: ObjectiveFunction<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    fn rows(&self) -> usize {
+        self.n() - self.m()
+    }
+
+    fn residual(&self, q: &OVector<f64, T::Dof>) -> Result<Vec<f64>, SolveError> {
+        check_len("q", q.len(), self.n())?;
+        let (_, g) = self.constraint(q)?;
+        Ok(g.as_slice()[..self.rows()].to_vec())
+    }
+
+    fn target(&self) -> Option<Vec<f64>> {
+        Some(vec![0.0; self.rows()])
+    }
+
+    fn qdot_with_rows(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+        rows_rhs: &[f64],
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        self.solve(q, xdot, rows_rhs)
+    }
+
+    fn regularity(&self, q: &OVector<f64, T::Dof>) -> Result<Regularity, SolveError> {
+        check_len("q", q.len(), self.n())?;
+        check_finite(q, "q")?;
+        let (je, _) = self.extended(q)?;
+        let det = det_in_place(&mut je.clone());
+        Ok(Regularity { det, ratio: hadamard_ratio(det, &je) })
+    }
+}
+
+impl<T, G> Model for ExtendedJacobianNumeric<T, G>
+where
+    T: TaskFunction,
+    G: ObjectiveFunction<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    fn dof(&self) -> usize {
+        self.n()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.m()
+    }
+
+    fn kind(&self) -> TaskKind {
+        self.task.kind()
+    }
+
+    fn point(&self, q: &DVector<f64>) -> Result<TaskPoint, SolveError> {
+        let q = to_dim(q.as_slice(), self.task.dims().0, "q")?;
+        check_finite(&q, "q")?;
+        self.task.point(&q)
+    }
+
+    fn linearize(&self, q: &DVector<f64>) -> Result<Linearization, SolveError> {
+        let q = to_dim(q.as_slice(), self.task.dims().0, "q")?;
+        check_finite(&q, "q")?;
+        let (n, m) = (self.n(), self.m());
+        let (je, g) = self.extended(&q)?;
+        let mut copy = je.clone();
+        let det_je = det_in_place(&mut copy);
+        let je = DMatrix::from_iterator(n, n, je.iter().copied());
+        Ok(Linearization {
+            jacobian: je.rows(0, m).into_owned(),
+            constraint: DVector::from_column_slice(&g.as_slice()[..n - m]),
+            constraint_grad: je.rows(m, n - m).into_owned(),
+            det_je,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::VectorTask;
+    use nalgebra::{Matrix3, Vector2, Vector3, U2, U3};
+
+    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
+        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
+    }
+
+    fn sin_sq(q: &Vector3<f64>) -> f64 {
+        q[1].sin().powi(2) + q[2].sin().powi(2)
+    }
+
+    /// The closed forms of DESIGN.md for unit links: n_J and G = ∇g·n_J, and ∂G/∂q by
+    /// differentiating them by hand (checked against the printed Table 4.1 with unit links).
+    fn exact_je(q: &Vector3<f64>) -> Matrix3<f64> {
+        let (q1, q2, q3) = (q[0], q[1], q[2]);
+        let (s1, s12, s123) = (q1.sin(), (q1 + q2).sin(), (q1 + q2 + q3).sin());
+        let (c1, c12, c123) = (q1.cos(), (q1 + q2).cos(), (q1 + q2 + q3).cos());
+        // G = sin 2q2 · n2 + sin 2q3 · n3 with n2 = −(sin(q2+q3) + sin q3),
+        // n3 = sin q2 + sin(q2+q3).
+        let n2 = -((q2 + q3).sin() + q3.sin());
+        let n3 = q2.sin() + (q2 + q3).sin();
+        let dn2 = [-(q2 + q3).cos(), -(q2 + q3).cos() - q3.cos()];
+        let dn3 = [q2.cos() + (q2 + q3).cos(), (q2 + q3).cos()];
+        let (a, b) = ((2.0 * q2).sin(), (2.0 * q3).sin());
+        let g2 = 2.0 * (2.0 * q2).cos() * n2 + a * dn2[0] + b * dn3[0];
+        let g3 = a * dn2[1] + 2.0 * (2.0 * q3).cos() * n3 + b * dn3[1];
+        Matrix3::new(
+            -s1 - s12 - s123,
+            -s12 - s123,
+            -s123,
+            c1 + c12 + c123,
+            c12 + c123,
+            c123,
+            0.0,
+            g2,
+            g3,
+        )
+    }
+
+    #[test]
+    fn matches_the_closed_form_extended_jacobian() {
+        let q = Vector3::new(0.3, 0.9, 0.4);
+        let xdot = Vector2::new(0.1, -0.2);
+        let exact = exact_je(&q).try_inverse().unwrap() * Vector3::new(xdot[0], xdot[1], 0.0);
+        for (stencil, tol) in [(Stencil::Central, 1e-6), (Stencil::Richardson, 1e-8)] {
+            let law = ExtendedJacobianNumeric::new(VectorTask::new(U3, U2, planar3r), sin_sq)
+                .unwrap()
+                .with_stencil(stencil);
+            let qdot = law.qdot(&q, &xdot).unwrap();
+            // Tolerances: the outer-difference errors of the module documentation.
+            assert!((qdot - exact).norm() < tol, "{stencil:?}: {}", (qdot - exact).norm());
+            let (je, _) = law.extended(&q).unwrap();
+            assert!((je - exact_je(&q)).abs().max() < tol * 10.0);
+        }
+    }
+
+    #[test]
+    fn names_the_singularity() {
+        // The differences leave ∂G/∂q ≈ 1e-7 off, so J_e is never singular to better than that:
+        // a threshold above that floor is what this law can resolve.
+        let law = ExtendedJacobianNumeric::new(VectorTask::new(U3, U2, planar3r), sin_sq)
+            .unwrap()
+            .with_singular_ratio(1e-5);
+        // Wrist at the origin on the branch q2 = q3 = 2π/3: J has full rank, J_e does not.
+        let t = 2.0 * std::f64::consts::FRAC_PI_3;
+        let err = law.qdot(&Vector3::new(0.2, t, t), &Vector2::new(0.1, 0.0)).unwrap_err();
+        assert!(matches!(err, SolveError::Algorithmic { .. }), "{err}");
+        // Stretched out: J itself is singular.
+        let err = law.qdot(&Vector3::new(0.2, 0.0, 0.0), &Vector2::new(0.1, 0.0)).unwrap_err();
+        assert!(matches!(err, SolveError::Kinematic { .. }), "{err}");
+        let err = law.qdot(&Vector3::new(0.2, 0.5, 0.5), &Vector2::new(f64::NAN, 0.0));
+        assert_eq!(err, Err(SolveError::NonFinite("ẋ")));
+    }
+}

@@ -1,0 +1,324 @@
+//! §3's functional constraint: resolve the redundancy by r relations h(q) = C, solving
+//! [J; ∂h/∂q]·q̇ = [ẋ; 0]. The motion keeps h at its initial value, so it is repeatable, but
+//! the extended matrix has singularities of its own: for the paper's planar 3R with
+//! h = q2 + q3, where r1 sin q2 + r3 sin(q2 − C) = 0.
+//!
+//! A [`Relation`] is h with its gradient: [`LinearRelation`] (A·q, exact rows, such as
+//! q2 + q3) or [`FnRelation`] (any closure, rows by central differences).
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector};
+
+use super::extended::classify;
+use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place};
+use super::pinv::check_inputs;
+use super::task::{fd_step, FD_STEP};
+use super::{
+    check_finite, check_len, ConstrainedSolver, Regularity, SolveError, SolverAlloc, TaskFunction,
+    VelocitySolver, DEFAULT_SINGULAR_RATIO,
+};
+
+/// The relations h(q) of a functional constraint.
+pub trait Relation<N: Dim>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    /// The number r of relations.
+    fn rows(&self) -> usize;
+
+    /// h(q), written to `out` (r values).
+    fn eval(&self, q: &OVector<f64, N>, out: &mut [f64]);
+
+    /// ∂hₖ/∂qᵢ, written to `out` (r rows of n); by default central differences.
+    fn gradient(&self, q: &OVector<f64, N>, out: &mut DMatrix<f64>) {
+        let r = self.rows();
+        let mut plus = vec![0.0; r];
+        let mut minus = vec![0.0; r];
+        let mut qs = q.clone();
+        for i in 0..q.len() {
+            let h = fd_step(q[i], FD_STEP);
+            let (a, b) = (q[i] + h, q[i] - h);
+            qs[i] = a;
+            self.eval(&qs, &mut plus);
+            qs[i] = b;
+            self.eval(&qs, &mut minus);
+            qs[i] = q[i];
+            for k in 0..r {
+                out[(k, i)] = (plus[k] - minus[k]) / (a - b);
+            }
+        }
+    }
+}
+
+/// Linear relations h(q) = A·q, with exact gradient A (r×n): `q2 + q3` is the row (0, 1, 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearRelation {
+    a: DMatrix<f64>,
+}
+
+impl LinearRelation {
+    /// The relations with coefficient rows `a` (r×n).
+    pub fn new(a: DMatrix<f64>) -> Self {
+        LinearRelation { a }
+    }
+}
+
+impl<N: Dim> Relation<N> for LinearRelation
+where
+    DefaultAllocator: Allocator<N>,
+{
+    fn rows(&self) -> usize {
+        self.a.nrows()
+    }
+
+    fn eval(&self, q: &OVector<f64, N>, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate().take(self.a.nrows()) {
+            *o = self.a.row(k).iter().zip(q.iter()).map(|(a, x)| a * x).sum();
+        }
+    }
+
+    fn gradient(&self, _q: &OVector<f64, N>, out: &mut DMatrix<f64>) {
+        out.copy_from(&self.a);
+    }
+}
+
+/// Relations given by a closure writing r values; gradient by central differences.
+#[derive(Clone, Debug)]
+pub struct FnRelation<F> {
+    rows: usize,
+    f: F,
+}
+
+impl<F> FnRelation<F> {
+    /// `rows` relations computed by `f(q, out)`.
+    pub fn new(rows: usize, f: F) -> Self {
+        FnRelation { rows, f }
+    }
+}
+
+impl<N: Dim, F> Relation<N> for FnRelation<F>
+where
+    F: Fn(&OVector<f64, N>, &mut [f64]),
+    DefaultAllocator: Allocator<N>,
+{
+    fn rows(&self) -> usize {
+        self.rows
+    }
+
+    fn eval(&self, q: &OVector<f64, N>, out: &mut [f64]) {
+        (self.f)(q, out)
+    }
+}
+
+/// §3: J extended by the gradients of relations h(q) = C.
+#[derive(Clone, Debug)]
+pub struct FunctionalConstraint<T, H> {
+    task: T,
+    relation: H,
+    target: Option<Vec<f64>>,
+    ratio: f64,
+}
+
+impl<T, H> FunctionalConstraint<T, H>
+where
+    T: TaskFunction,
+    H: Relation<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    /// The law for a task and r = n − m relations (fails on another count).
+    pub fn new(task: T, relation: H) -> Result<Self, SolveError> {
+        let (n, m) = task.dims();
+        let r = n.value().saturating_sub(m.value());
+        if r == 0 || relation.rows() != r {
+            return Err(SolveError::Dimension(format!(
+                "a functional constraint needs r = n − m = {r} ≥ 1 relations, got {}",
+                relation.rows()
+            )));
+        }
+        Ok(FunctionalConstraint { task, relation, target: None, ratio: DEFAULT_SINGULAR_RATIO })
+    }
+
+    /// The constants C the relations are held at by drift correction (default: their values
+    /// at the start of a trajectory).
+    pub fn with_target(mut self, target: Vec<f64>) -> Result<Self, SolveError> {
+        check_len("the target C", target.len(), self.relation.rows())?;
+        self.target = Some(target);
+        Ok(self)
+    }
+
+    /// Sets the threshold on the Hadamard ratio of [J; ∂h/∂q].
+    #[must_use]
+    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+
+    fn extended(
+        &self,
+        q: &OVector<f64, T::Dof>,
+    ) -> Result<OMatrix<f64, T::Dof, T::Dof>, SolveError> {
+        let (n_dim, m_dim) = self.task.dims();
+        let (n, m) = (n_dim.value(), m_dim.value());
+        let j = self.task.jacobian(q)?;
+        let mut dh = DMatrix::zeros(n - m, n);
+        self.relation.gradient(q, &mut dh);
+        let mut je = OMatrix::<f64, T::Dof, T::Dof>::zeros_generic(n_dim, n_dim);
+        for col in 0..n {
+            for row in 0..m {
+                je[(row, col)] = j[(row, col)];
+            }
+            for k in 0..n - m {
+                je[(m + k, col)] = dh[(k, col)];
+            }
+        }
+        check_finite(&je, "[J; ∂h/∂q]")?;
+        Ok(je)
+    }
+
+    fn solve(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+        rows: &[f64],
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        let (n, m) = (self.task.dims().0.value(), self.task.dims().1.value());
+        check_inputs(q, xdot, n, m)?;
+        check_len("the constraint right-hand side", rows.len(), n - m)?;
+        let mut je = self.extended(q)?;
+        let je_copy = je.clone();
+        let mut rhs = q.clone();
+        for i in 0..m {
+            rhs[i] = xdot[i];
+        }
+        for (k, &b) in rows.iter().enumerate() {
+            rhs[m + k] = b;
+        }
+        let det = lu_solve_in_place(&mut je, &mut rhs);
+        if hadamard_ratio(det, &je_copy) <= self.ratio || !rhs.iter().all(|v| v.is_finite()) {
+            return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
+        }
+        Ok(rhs)
+    }
+}
+
+impl<T, H> VelocitySolver<T::Dof, T::Task> for FunctionalConstraint<T, H>
+where
+    T: TaskFunction,
+    H: Relation<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    fn name(&self) -> &str {
+        "functional"
+    }
+
+    fn dof(&self) -> usize {
+        self.task.dims().0.value()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.task.dims().1.value()
+    }
+
+    fn qdot(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        self.solve(q, xdot, &vec![0.0; self.relation.rows()])
+    }
+
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver<T::Dof, T::Task>> {
+        Some(self)
+    }
+}
+
+impl<T, H> ConstrainedSolver<T::Dof, T::Task> for FunctionalConstraint<T, H>
+where
+    T: TaskFunction,
+    H: Relation<T::Dof>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
+{
+    fn rows(&self) -> usize {
+        self.relation.rows()
+    }
+
+    fn residual(&self, q: &OVector<f64, T::Dof>) -> Result<Vec<f64>, SolveError> {
+        check_len("q", q.len(), self.dof())?;
+        let mut out = vec![0.0; self.relation.rows()];
+        self.relation.eval(q, &mut out);
+        if out.iter().all(|v| v.is_finite()) {
+            Ok(out)
+        } else {
+            Err(SolveError::NonFinite("h(q)"))
+        }
+    }
+
+    fn target(&self) -> Option<Vec<f64>> {
+        self.target.clone()
+    }
+
+    fn qdot_with_rows(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+        rows_rhs: &[f64],
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        self.solve(q, xdot, rows_rhs)
+    }
+
+    fn regularity(&self, q: &OVector<f64, T::Dof>) -> Result<Regularity, SolveError> {
+        check_len("q", q.len(), self.dof())?;
+        check_finite(q, "q")?;
+        let je = self.extended(q)?;
+        let det = det_in_place(&mut je.clone());
+        Ok(Regularity { det, ratio: hadamard_ratio(det, &je) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::VectorTask;
+    use nalgebra::{Vector2, Vector3, U2, U3};
+
+    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
+        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
+    }
+
+    #[test]
+    fn keeps_the_relation_and_tracks_the_task() {
+        let task = VectorTask::new(U3, U2, planar3r);
+        let linear = LinearRelation::new(DMatrix::from_row_slice(1, 3, &[0.0, 1.0, 1.0]));
+        let closure = FnRelation::new(1, |q: &Vector3<f64>, out: &mut [f64]| out[0] = q[1] + q[2]);
+        let q = Vector3::new(0.3, 0.7, -0.4);
+        let xdot = Vector2::new(0.1, -0.2);
+        let a = FunctionalConstraint::new(task.clone(), linear).unwrap().qdot(&q, &xdot).unwrap();
+        let b = FunctionalConstraint::new(task.clone(), closure).unwrap().qdot(&q, &xdot).unwrap();
+        assert!((a[1] + a[2]).abs() < 1e-14);
+        // The closure's rows are central differences of a linear function: exact up to
+        // rounding, ε·|q|/h ≈ 1e-10.
+        assert!((a - b).norm() < 1e-9);
+        let j = task.jacobian(&q).unwrap();
+        assert!((j * a - xdot).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_constrained_mechanism_has_its_own_singularities() {
+        // With unit links and C = q2 + q3, J_e is singular where sin q2 + sin(q2 − C) = 0,
+        // e.g. q2 = C/2 (so q3 = q2).
+        let task = VectorTask::new(U3, U2, planar3r);
+        let linear = LinearRelation::new(DMatrix::from_row_slice(1, 3, &[0.0, 1.0, 1.0]));
+        // J by central differences is ≈ 1e-11 off, so det J_e is only ≈ 1e-11 at the exact
+        // singularity: the threshold must sit above that.
+        let law = FunctionalConstraint::new(task, linear).unwrap().with_singular_ratio(1e-8);
+        let c = 1.2;
+        let q = Vector3::new(0.1, c / 2.0, c / 2.0);
+        let det = law.regularity(&q).unwrap().det;
+        assert!(det.abs() < 1e-9, "{det}");
+        let err = law.qdot(&q, &Vector2::new(0.1, 0.0)).unwrap_err();
+        assert!(matches!(err, SolveError::Algorithmic { .. }), "{err}");
+        let wrong = LinearRelation::new(DMatrix::from_row_slice(2, 3, &[0.0; 6]));
+        assert!(FunctionalConstraint::new(VectorTask::new(U3, U2, planar3r), wrong).is_err());
+    }
+}

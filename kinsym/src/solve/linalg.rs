@@ -1,0 +1,216 @@
+//! Small dense linear algebra for the numeric laws, on nalgebra matrices of any dimension.
+//!
+//! The loops are written out (LU with partial pivoting, determinants of column subsets, the
+//! generalised cross product of §4) rather than taken from nalgebra's decompositions, so that
+//! they need no dimension arithmetic in their bounds and allocate nothing for static sizes. The
+//! SVD, which the pseudoinverse laws take from nalgebra, gets its allocator bounds bundled in
+//! [`SvdAlloc`].
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{
+    DMatrix, DefaultAllocator, Dim, DimDiff, DimMin, DimMinimum, DimSub, OMatrix, OVector, U1,
+};
+
+/// The allocator bounds of nalgebra's SVD of an m×n matrix, in one name (see
+/// [`super::SolverAlloc`]); `DefaultAllocator` implements it for every static or `Dyn` pair.
+pub trait SvdAlloc<N: Dim, M: DimMin<N>>:
+    Allocator<DimMinimum<M, N>>
+    + Allocator<DimMinimum<M, N>, N>
+    + Allocator<M, DimMinimum<M, N>>
+    + Allocator<DimDiff<DimMinimum<M, N>, U1>>
+where
+    DimMinimum<M, N>: DimSub<U1>,
+{
+}
+
+impl<N: Dim, M: DimMin<N>, A> SvdAlloc<N, M> for A
+where
+    DimMinimum<M, N>: DimSub<U1>,
+    A: Allocator<DimMinimum<M, N>>
+        + Allocator<DimMinimum<M, N>, N>
+        + Allocator<M, DimMinimum<M, N>>
+        + Allocator<DimDiff<DimMinimum<M, N>, U1>>,
+{
+}
+
+/// Solves `a x = b` in place by Gaussian elimination with partial pivoting: `a` is destroyed
+/// and `b` becomes x. Returns det a; when it is exactly zero, `b` is left unspecified.
+pub(crate) fn lu_solve_in_place<N: Dim>(a: &mut OMatrix<f64, N, N>, b: &mut OVector<f64, N>) -> f64
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let n = a.nrows();
+    let mut det = 1.0;
+    for k in 0..n {
+        let pivot =
+            (k..n).max_by(|&i, &j| a[(i, k)].abs().total_cmp(&a[(j, k)].abs())).unwrap_or(k);
+        if pivot != k {
+            a.swap_rows(k, pivot);
+            b.swap_rows(k, pivot);
+            det = -det;
+        }
+        let p = a[(k, k)];
+        det *= p;
+        if p == 0.0 {
+            return 0.0;
+        }
+        for i in k + 1..n {
+            let l = a[(i, k)] / p;
+            if l != 0.0 {
+                for c in k + 1..n {
+                    a[(i, c)] -= l * a[(k, c)];
+                }
+                b[i] -= l * b[k];
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let mut s = b[k];
+        for c in k + 1..n {
+            s -= a[(k, c)] * b[c];
+        }
+        b[k] = s / a[(k, k)];
+    }
+    det
+}
+
+/// det a by elimination with partial pivoting; `a` is destroyed.
+pub(crate) fn det_in_place<N: Dim>(a: &mut OMatrix<f64, N, N>) -> f64
+where
+    DefaultAllocator: Allocator<N, N>,
+{
+    let n = a.nrows();
+    let mut det = 1.0;
+    for k in 0..n {
+        let pivot =
+            (k..n).max_by(|&i, &j| a[(i, k)].abs().total_cmp(&a[(j, k)].abs())).unwrap_or(k);
+        if pivot != k {
+            a.swap_rows(k, pivot);
+            det = -det;
+        }
+        let p = a[(k, k)];
+        det *= p;
+        if p == 0.0 {
+            return 0.0;
+        }
+        for i in k + 1..n {
+            let l = a[(i, k)] / p;
+            for c in k + 1..n {
+                a[(i, c)] -= l * a[(k, c)];
+            }
+        }
+    }
+    det
+}
+
+/// The Hadamard ratio |det a| / Π‖row i‖ of a square matrix with determinant `det`: 1 for
+/// orthogonal rows, 0 for dependent ones, and independent of the scale of each row (so of the
+/// units of J's rows and of ∂G/∂q). A zero row gives 0.
+pub fn hadamard_ratio<R: Dim, C: Dim>(det: f64, a: &OMatrix<f64, R, C>) -> f64
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    let mut ratio = det.abs();
+    for row in a.row_iter() {
+        let norm = row.norm();
+        if norm == 0.0 {
+            return 0.0;
+        }
+        ratio /= norm;
+    }
+    ratio
+}
+
+/// A basis of the null space of an m×n matrix `j` (m < n), in the first r = n − m columns of
+/// an n×n matrix: column k is the generalised cross product of the columns {1, …, m, m+k} of
+/// J scattered into those rows, entry at position p (0-based) being (−1)^p·det(J on those
+/// columns without the p-th). For r = 1 this is n_J of §4, component i being
+/// (−1)^(i+1)·det(J without column i) as in [`crate::derivation`]; for r > 1 it is the
+/// partitioned-adjugate basis, which loses rank where the first m columns do.
+pub(crate) fn null_basis<N: Dim, M: Dim>(j: &OMatrix<f64, M, N>) -> OMatrix<f64, N, N>
+where
+    DefaultAllocator: Allocator<M, N> + Allocator<N, N> + Allocator<M, M>,
+{
+    let (m_dim, n_dim) = j.shape_generic();
+    let (m, n) = (m_dim.value(), n_dim.value());
+    let mut z = OMatrix::<f64, N, N>::zeros_generic(n_dim, n_dim);
+    let mut sub = OMatrix::<f64, M, M>::zeros_generic(m_dim, m_dim);
+    for k in 0..n.saturating_sub(m) {
+        // The columns {0, …, m−1, m+k}, in increasing order.
+        let col = |p: usize| if p < m { p } else { m + k };
+        for omit in 0..=m {
+            for (c, p) in (0..=m).filter(|&p| p != omit).enumerate() {
+                sub.set_column(c, &j.column(col(p)));
+            }
+            let sign = if omit % 2 == 0 { 1.0 } else { -1.0 };
+            z[(col(omit), k)] = sign * det_in_place(&mut sub);
+        }
+    }
+    z
+}
+
+/// The smallest singular value of a matrix (0 for an empty one).
+pub fn sigma_min(a: &DMatrix<f64>) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    a.singular_values().min()
+}
+
+/// The smallest and largest singular values of a matrix of any dimensions, through a dynamic
+/// copy (used on error paths and for metrics, not on the hot path).
+pub(crate) fn singular_range<R: Dim, C: Dim>(a: &OMatrix<f64, R, C>) -> (f64, f64)
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    let d = DMatrix::from_iterator(a.nrows(), a.ncols(), a.iter().copied());
+    if d.is_empty() {
+        return (0.0, 0.0);
+    }
+    let s = d.singular_values();
+    (s.min(), s.max())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, SMatrix, Vector3};
+
+    #[test]
+    fn lu_solves_and_gives_the_determinant() {
+        let a = Matrix3::new(0.0, 2.0, 1.0, 1.0, -1.0, 3.0, 2.0, 0.5, -2.0);
+        let b = Vector3::new(1.0, -2.0, 0.5);
+        let (mut a2, mut x) = (a, b);
+        let det = lu_solve_in_place(&mut a2, &mut x);
+        assert!((det - a.determinant()).abs() < 1e-12);
+        assert!((a * x - b).norm() < 1e-12);
+        let mut a3 = a;
+        assert!((det_in_place(&mut a3) - det).abs() < 1e-12);
+        let mut singular = Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(det_in_place(&mut singular).abs() < 1e-12);
+    }
+
+    #[test]
+    fn null_basis_spans_the_kernel() {
+        // r = 1: the cross product of the two rows, with §4's signs.
+        let j = SMatrix::<f64, 2, 3>::new(1.0, 0.5, -0.3, 0.2, 1.1, 0.7);
+        let z = null_basis(&j);
+        let cross = Vector3::new(1.0, 0.5, -0.3).cross(&Vector3::new(0.2, 1.1, 0.7));
+        assert!((z.column(0) - cross).norm() < 1e-14);
+        assert!(z.columns(1, 2).iter().all(|&v| v == 0.0));
+        // r = 2: both columns are in the kernel and independent.
+        let j = SMatrix::<f64, 2, 4>::new(1.0, 0.5, -0.3, 2.0, 0.2, 1.1, 0.7, -1.0);
+        let z = null_basis(&j);
+        let basis = z.columns(0, 2).into_owned();
+        assert!((j * &basis).norm() < 1e-14);
+        assert!((basis.transpose() * &basis).determinant() > 1e-3);
+    }
+
+    #[test]
+    fn hadamard_ratio_is_scale_free() {
+        let a = Matrix3::new(1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0);
+        assert!((hadamard_ratio(a.determinant(), &a) - 1.0).abs() < 1e-15);
+        let b = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0 + 1e-8, 0.0, 0.0, 0.0, 1e6);
+        assert!(hadamard_ratio(b.determinant(), &b) < 1e-8);
+    }
+}

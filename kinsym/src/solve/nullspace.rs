@@ -1,0 +1,118 @@
+//! (3.3) with Liégeois' choice v = k·∇g: q̇ = J⁺ẋ + (I − J⁺J)·k∇g. The self-motion climbs g
+//! (k > 0) or descends it (k < 0) while the task is tracked; it optimises g only locally and
+//! with a lag proportional to the speed, and it is not repeatable (§3).
+
+use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
+
+use super::linalg::SvdAlloc;
+use super::pinv::{apply, check_inputs, project_null, sigma_range, svd_of};
+use super::{
+    check_finite, ObjectiveFunction, SolveError, SolverAlloc, TaskFunction, VelocitySolver,
+    DEFAULT_SINGULAR_RATIO,
+};
+
+/// Liégeois' gradient projection, (3.3) with v = k∇g.
+#[derive(Clone, Debug)]
+pub struct NullSpaceGradient<T, G> {
+    task: T,
+    objective: G,
+    gain: f64,
+    ratio: f64,
+}
+
+impl<T, G> NullSpaceGradient<T, G> {
+    /// The law with gain `gain` (positive to maximise g, negative to minimise it); ∇g comes
+    /// from the [`ObjectiveFunction`] (central differences for a plain closure).
+    pub fn new(task: T, objective: G, gain: f64) -> Result<Self, SolveError> {
+        if !gain.is_finite() {
+            return Err(SolveError::InvalidParameter {
+                name: "gain",
+                value: gain,
+                reason: "must be finite",
+            });
+        }
+        Ok(NullSpaceGradient { task, objective, gain, ratio: DEFAULT_SINGULAR_RATIO })
+    }
+
+    /// Sets the threshold on σ_min/σ_max below which J counts as singular.
+    #[must_use]
+    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+
+    /// The gain k.
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+}
+
+impl<T, G> VelocitySolver<T::Dof, T::Task> for NullSpaceGradient<T, G>
+where
+    T: TaskFunction,
+    G: ObjectiveFunction<T::Dof>,
+    T::Task: DimMin<T::Dof>,
+    DimMinimum<T::Task, T::Dof>: DimSub<U1>,
+    DefaultAllocator: SolverAlloc<T::Dof, T::Task> + SvdAlloc<T::Dof, T::Task>,
+{
+    fn name(&self) -> &str {
+        "null_space"
+    }
+
+    fn dof(&self) -> usize {
+        self.task.dims().0.value()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.task.dims().1.value()
+    }
+
+    fn qdot(
+        &self,
+        q: &OVector<f64, T::Dof>,
+        xdot: &OVector<f64, T::Task>,
+    ) -> Result<OVector<f64, T::Dof>, SolveError> {
+        check_inputs(q, xdot, self.dof(), self.task_dim())?;
+        let svd = svd_of(self.task.jacobian(q)?)?;
+        let (sigma_min, sigma_max) = sigma_range(&svd);
+        if sigma_max == 0.0 || sigma_min <= self.ratio * sigma_max {
+            return Err(SolveError::Kinematic { sigma_min });
+        }
+        let grad = self.objective.gradient(q);
+        check_finite(&grad, "∇g")?;
+        let particular = apply(&svd, xdot, |s| 1.0 / s)?;
+        Ok(particular + project_null(&svd, &(grad * self.gain))?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::VectorTask;
+    use nalgebra::{Vector2, Vector3, U2, U3};
+
+    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
+        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
+    }
+
+    #[test]
+    fn the_self_motion_is_the_projected_gradient() {
+        let task = VectorTask::new(U3, U2, planar3r);
+        let g = |q: &Vector3<f64>| q[1].sin().powi(2) + q[2].sin().powi(2);
+        let k = 0.7;
+        let law = NullSpaceGradient::new(task.clone(), g, k).unwrap();
+        let q = Vector3::new(0.3, 0.7, -0.4);
+        let xdot = Vector2::new(0.1, -0.2);
+        let qdot = law.qdot(&q, &xdot).unwrap();
+        // Independently: J⁺ = Jᵀ(JJᵀ)⁻¹, P = I − J⁺J, exact ∇g.
+        let j = task.jacobian(&q).unwrap();
+        let jp = j.transpose() * (j * j.transpose()).try_inverse().unwrap();
+        let grad = Vector3::new(0.0, (2.0 * q[1]).sin(), (2.0 * q[2]).sin());
+        let expected = jp * xdot + (nalgebra::Matrix3::identity() - jp * j) * grad * k;
+        assert!((qdot - expected).norm() < 1e-9);
+        // The task is still tracked.
+        assert!((j * qdot - xdot).norm() < 1e-9);
+        assert!(NullSpaceGradient::new(task, g, f64::NAN).is_err());
+    }
+}

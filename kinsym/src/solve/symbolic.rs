@@ -1,0 +1,491 @@
+//! The laws on the symbolic derivation: (4.3) and its generalised-inverse form (5.2)–(5.3),
+//! with J, n_J or Z, G, ∂G/∂q and det J_e evaluated from their expressions, so that no
+//! derivative is approximated. [`SymbolicModel`] compiles them once onto one tape (shared
+//! subexpressions evaluated once per point, as in [`crate::evaluation::Evaluator`], but
+//! without computing every law's q̇ at each call), adds the tip pose for the trajectory
+//! engine, and is shared by the laws built from it.
+//!
+//! Both laws use the same singularity test, the Hadamard ratio of J_e (Prop. 4.2: J_e is
+//! singular exactly where ∂G/∂q·Z is, given J of full rank), so they stop at the same places;
+//! errors report det J_e from its symbolic expression.
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector, U1};
+
+use super::extended::classify;
+use super::linalg::{hadamard_ratio, lu_solve_in_place};
+use super::{
+    check_finite, check_len, ConstrainedSolver, Linearization, Model, Regularity, SolveError,
+    SolverAlloc, TapeFunction, TapeKinematics, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
+    DEFAULT_SINGULAR_RATIO,
+};
+use crate::derivation::Derivation;
+use crate::eval::EvalError;
+use crate::expr::{ExprId, Graph};
+
+/// The derivation's quantities compiled to one tape.
+#[derive(Clone, Debug)]
+struct Compiled {
+    tape: TapeFunction,
+    n: usize,
+    m: usize,
+    r: usize,
+}
+
+/// The quantities at one configuration.
+struct Values {
+    jacobian: DMatrix<f64>,
+    null_space: DMatrix<f64>,
+    constraint: Vec<f64>,
+    constraint_grad: DMatrix<f64>,
+    extended_jacobian: DMatrix<f64>,
+    det_je: f64,
+}
+
+impl Compiled {
+    fn new(graph: &Graph, d: &Derivation, params: &[(&str, f64)]) -> Result<Compiled, EvalError> {
+        let mut outputs: Vec<ExprId> = d.model.jacobian.iter().flatten().copied().collect();
+        outputs.extend(d.null_space.columns().iter().flatten());
+        outputs.extend(&d.extension.constraint);
+        outputs.extend(d.extension.constraint_grad.iter().flatten());
+        outputs.push(d.extension.det);
+        Ok(Compiled {
+            tape: TapeFunction::new(graph, &d.model.joints, &outputs, params)?,
+            n: d.model.dof(),
+            m: d.model.task_dim(),
+            r: d.redundancy(),
+        })
+    }
+
+    fn dof(&self) -> usize {
+        self.n
+    }
+
+    fn task_dim(&self) -> usize {
+        self.m
+    }
+
+    /// The values at q (checked finite).
+    fn at(&self, q: &[f64]) -> Result<Values, SolveError> {
+        check_len("q", q.len(), self.n)?;
+        if !q.iter().all(|v| v.is_finite()) {
+            return Err(SolveError::NonFinite("q"));
+        }
+        let (n, m, r) = (self.n, self.m, self.r);
+        let v = self.tape.eval(q)?;
+        let (j, rest) = v.split_at(m * n);
+        let (z, rest) = rest.split_at(n * r);
+        let (g, rest) = rest.split_at(r);
+        let (dg, rest) = rest.split_at(r * n);
+        let jacobian = DMatrix::from_row_slice(m, n, j);
+        let constraint_grad = DMatrix::from_row_slice(r, n, dg);
+        let mut extended_jacobian = DMatrix::zeros(n, n);
+        extended_jacobian.rows_mut(0, m).copy_from(&jacobian);
+        extended_jacobian.rows_mut(m, r).copy_from(&constraint_grad);
+        let values = Values {
+            jacobian,
+            null_space: DMatrix::from_column_slice(n, r, z),
+            constraint: g.to_vec(),
+            constraint_grad,
+            extended_jacobian,
+            det_je: rest[0],
+        };
+        check_finite(&values.extended_jacobian, "J_e")?;
+        check_finite(&values.null_space, "Z")?;
+        Ok(values)
+    }
+}
+
+/// Evaluates at q with ẋ, checking sizes and finiteness.
+fn evaluate(compiled: &Compiled, q: &[f64], xdot: &[f64]) -> Result<Values, SolveError> {
+    check_len("ẋ", xdot.len(), compiled.task_dim())?;
+    if !xdot.iter().all(|v| v.is_finite()) {
+        return Err(SolveError::NonFinite("ẋ"));
+    }
+    compiled.at(q)
+}
+
+/// Evaluates at q.
+fn evaluate_at(compiled: &Compiled, q: &[f64]) -> Result<Values, SolveError> {
+    compiled.at(q)
+}
+
+fn to_output<N: Dim>(like: &OVector<f64, N>, v: &DVector<f64>) -> OVector<f64, N>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+{
+    OVector::<f64, N>::from_iterator_generic(like.shape_generic().0, U1, v.iter().copied())
+}
+
+/// det J_e (symbolic) and its Hadamard ratio.
+fn regularity(e: &Values) -> Result<Regularity, SolveError> {
+    check_finite(&e.extended_jacobian, "J_e")?;
+    Ok(Regularity { det: e.det_je, ratio: hadamard_ratio(e.det_je, &e.extended_jacobian) })
+}
+
+/// Checks the Hadamard ratio of J_e and classifies a singular one.
+fn check_regular(e: &Values, ratio: f64) -> Result<(), SolveError> {
+    if hadamard_ratio(e.det_je, &e.extended_jacobian) <= ratio || !e.det_je.is_finite() {
+        return Err(match classify(&e.jacobian, e.det_je, ratio) {
+            SolveError::Algorithmic { .. } => SolveError::Algorithmic { det: e.det_je },
+            kinematic => kinematic,
+        });
+    }
+    Ok(())
+}
+
+/// (4.3): q̇ = J_e⁻¹[ẋ; 0] on the symbolic J_e.
+#[derive(Clone, Debug)]
+pub struct ExtendedJacobian {
+    evaluator: Arc<Compiled>,
+    ratio: f64,
+}
+
+impl ExtendedJacobian {
+    /// The law on a compiled derivation (sharing its tape).
+    pub fn new(model: &SymbolicModel) -> Self {
+        ExtendedJacobian { evaluator: model.compiled.clone(), ratio: DEFAULT_SINGULAR_RATIO }
+    }
+
+    /// Sets the threshold on the Hadamard ratio of J_e below which it counts as singular.
+    #[must_use]
+    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+
+    fn solve<N: Dim, M: Dim>(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+        rows: &[f64],
+    ) -> Result<OVector<f64, N>, SolveError>
+    where
+        DefaultAllocator: SolverAlloc<N, M>,
+    {
+        let e = evaluate(&self.evaluator, q.as_slice(), xdot.as_slice())?;
+        let (n, m) = (self.evaluator.dof(), self.evaluator.task_dim());
+        check_len("the constraint right-hand side", rows.len(), n - m)?;
+        check_finite(&e.extended_jacobian, "J_e")?;
+        check_regular(&e, self.ratio)?;
+        let mut rhs = DVector::from_iterator(n, xdot.iter().chain(rows).copied());
+        let mut je = e.extended_jacobian.clone();
+        let det = lu_solve_in_place(&mut je, &mut rhs);
+        if det == 0.0 || !rhs.iter().all(|v| v.is_finite()) {
+            return Err(SolveError::Algorithmic { det: e.det_je });
+        }
+        Ok(to_output(q, &rhs))
+    }
+}
+
+impl<N: Dim, M: Dim> VelocitySolver<N, M> for ExtendedJacobian
+where
+    DefaultAllocator: SolverAlloc<N, M>,
+{
+    fn name(&self) -> &str {
+        "extended_jacobian"
+    }
+
+    fn dof(&self) -> usize {
+        self.evaluator.dof()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.evaluator.task_dim()
+    }
+
+    fn qdot(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+    ) -> Result<OVector<f64, N>, SolveError> {
+        let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
+        self.solve(q, xdot, &vec![0.0; r])
+    }
+
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
+        Some(self)
+    }
+}
+
+impl<N: Dim, M: Dim> ConstrainedSolver<N, M> for ExtendedJacobian
+where
+    DefaultAllocator: SolverAlloc<N, M>,
+{
+    fn rows(&self) -> usize {
+        self.evaluator.dof() - self.evaluator.task_dim()
+    }
+
+    fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
+        Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
+    }
+
+    fn target(&self) -> Option<Vec<f64>> {
+        Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
+    }
+
+    fn qdot_with_rows(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+        rows_rhs: &[f64],
+    ) -> Result<OVector<f64, N>, SolveError> {
+        self.solve(q, xdot, rows_rhs)
+    }
+
+    fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
+        regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
+    }
+}
+
+/// (5.2)–(5.3), generalised to r ≥ 1: q̇ = J⁺ẋ − Z(∂G·Z)⁻¹·∂G·J⁺ẋ on the symbolic J, Z and
+/// ∂G/∂q. For r = 1 this is q̇ = J⁺ẋ − v·n_J with v = (∂G·J⁺ẋ)/(∂G·n_J). It equals (4.3)
+/// wherever both are defined, and stops where it does.
+#[derive(Clone, Debug)]
+pub struct GeneralizedInverse {
+    evaluator: Arc<Compiled>,
+    ratio: f64,
+}
+
+impl GeneralizedInverse {
+    /// The law on a compiled derivation (sharing its tape).
+    pub fn new(model: &SymbolicModel) -> Self {
+        GeneralizedInverse { evaluator: model.compiled.clone(), ratio: DEFAULT_SINGULAR_RATIO }
+    }
+
+    /// Sets the threshold on the Hadamard ratio of J_e below which it counts as singular.
+    #[must_use]
+    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+        self.ratio = ratio;
+        self
+    }
+
+    fn solve<N: Dim, M: Dim>(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+        rows: &[f64],
+    ) -> Result<OVector<f64, N>, SolveError>
+    where
+        DefaultAllocator: SolverAlloc<N, M>,
+    {
+        let e = evaluate(&self.evaluator, q.as_slice(), xdot.as_slice())?;
+        check_len("the constraint right-hand side", rows.len(), e.null_space.ncols())?;
+        check_finite(&e.extended_jacobian, "J_e")?;
+        check_finite(&e.null_space, "Z")?;
+        check_regular(&e, self.ratio)?;
+        let x = DVector::from_column_slice(xdot.as_slice());
+        let svd = e.jacobian.clone().svd(true, true);
+        let (u, v_t) = match (&svd.u, &svd.v_t) {
+            (Some(u), Some(v_t)) => (u, v_t),
+            _ => return Err(SolveError::Dimension("the SVD of J lacks its vectors".into())),
+        };
+        let mut y = u.tr_mul(&x);
+        for (yi, s) in y.iter_mut().zip(svd.singular_values.iter()) {
+            *yi /= s;
+        }
+        let particular = v_t.tr_mul(&y); // J⁺ẋ, (3.2)
+        let dgz = &e.constraint_grad * &e.null_space; // r×r; ∂G·n_J for r = 1
+        let mut w = DVector::from_column_slice(rows) - &e.constraint_grad * &particular;
+        let mut a = dgz.clone();
+        let det = lu_solve_in_place(&mut a, &mut w);
+        if det == 0.0 {
+            return Err(SolveError::Algorithmic { det: e.det_je });
+        }
+        // (5.2): the null-space component is −v·n_J, v from (5.3).
+        let qdot = particular + &e.null_space * w;
+        if qdot.iter().all(|v| v.is_finite()) {
+            Ok(to_output(q, &qdot))
+        } else {
+            Err(SolveError::Algorithmic { det: e.det_je })
+        }
+    }
+}
+
+impl<N: Dim, M: Dim> VelocitySolver<N, M> for GeneralizedInverse
+where
+    DefaultAllocator: SolverAlloc<N, M>,
+{
+    fn name(&self) -> &str {
+        "generalized_inverse"
+    }
+
+    fn dof(&self) -> usize {
+        self.evaluator.dof()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.evaluator.task_dim()
+    }
+
+    fn qdot(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+    ) -> Result<OVector<f64, N>, SolveError> {
+        let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
+        self.solve(q, xdot, &vec![0.0; r])
+    }
+
+    fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
+        Some(self)
+    }
+}
+
+impl<N: Dim, M: Dim> ConstrainedSolver<N, M> for GeneralizedInverse
+where
+    DefaultAllocator: SolverAlloc<N, M>,
+{
+    fn rows(&self) -> usize {
+        self.evaluator.dof() - self.evaluator.task_dim()
+    }
+
+    fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
+        Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
+    }
+
+    fn target(&self) -> Option<Vec<f64>> {
+        Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
+    }
+
+    fn qdot_with_rows(
+        &self,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+        rows_rhs: &[f64],
+    ) -> Result<OVector<f64, N>, SolveError> {
+        self.solve(q, xdot, rows_rhs)
+    }
+
+    fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
+        regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
+    }
+}
+
+/// The symbolic derivation as a [`Model`]: J, G, ∂G/∂q and det J_e from their expressions on
+/// one tape, the task point from the tip pose compiled to another.
+#[derive(Clone, Debug)]
+pub struct SymbolicModel {
+    compiled: Arc<Compiled>,
+    kinematics: TapeKinematics,
+}
+
+impl SymbolicModel {
+    /// Compiles `derivation`; `params` gives values to the robot's symbolic parameters.
+    pub fn new(
+        graph: &Graph,
+        derivation: &Derivation,
+        params: &[(&str, f64)],
+    ) -> Result<SymbolicModel, EvalError> {
+        Ok(SymbolicModel {
+            compiled: Arc::new(Compiled::new(graph, derivation, params)?),
+            kinematics: TapeKinematics::new(graph, &derivation.model, params)?,
+        })
+    }
+
+    /// The compiled forward kinematics (for the numeric laws).
+    pub fn kinematics(&self) -> &TapeKinematics {
+        &self.kinematics
+    }
+}
+
+impl Model for SymbolicModel {
+    fn dof(&self) -> usize {
+        self.compiled.dof()
+    }
+
+    fn task_dim(&self) -> usize {
+        self.compiled.task_dim()
+    }
+
+    fn kind(&self) -> TaskKind {
+        self.kinematics.kind()
+    }
+
+    fn point(&self, q: &DVector<f64>) -> Result<TaskPoint, SolveError> {
+        check_finite(q, "q")?;
+        self.kinematics.point(q)
+    }
+
+    fn linearize(&self, q: &DVector<f64>) -> Result<Linearization, SolveError> {
+        let e = self.compiled.at(q.as_slice())?;
+        Ok(Linearization {
+            jacobian: e.jacobian,
+            constraint: DVector::from_vec(e.constraint),
+            constraint_grad: e.constraint_grad,
+            det_je: e.det_je,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Chain;
+    use crate::objective::Objective;
+    use crate::solve::{ExtendedJacobianNumeric, Stencil};
+    use nalgebra::{Vector2, Vector3};
+
+    fn model(robot: &str, objective: &str) -> SymbolicModel {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, robot).unwrap();
+        let m = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, m, Objective::parse(objective).unwrap()).unwrap();
+        SymbolicModel::new(&g, &d, &[]).unwrap()
+    }
+
+    #[test]
+    fn both_forms_agree_with_the_numeric_baseline() {
+        for (robot, objective) in [("planar3r", "sin_sq(2,3)"), ("wrist4", "manipulability2")] {
+            let sm = model(robot, objective);
+            let ej = ExtendedJacobian::new(&sm);
+            let gi = GeneralizedInverse::new(&sm);
+            let g_tape = {
+                let mut g = Graph::new();
+                let (chain, task) = Chain::preset(&mut g, robot).unwrap();
+                let m = chain.model(&mut g, task).unwrap();
+                let d = Derivation::new(&mut g, m, Objective::parse(objective).unwrap()).unwrap();
+                crate::solve::TapeFunction::new(&g, &d.model.joints, &[d.g], &[]).unwrap()
+            };
+            let g = move |q: &DVector<f64>| g_tape.eval(q.as_slice()).map_or(f64::NAN, |v| v[0]);
+            let numeric = ExtendedJacobianNumeric::new(sm.kinematics().clone(), g)
+                .unwrap()
+                .with_stencil(Stencil::Richardson);
+            let n = sm.dof();
+            let q = DVector::from_fn(n, |i, _| 0.4 + 0.3 * i as f64);
+            let xdot = DVector::from_fn(sm.task_dim(), |i, _| 0.1 - 0.07 * i as f64);
+            let a = ej.qdot(&q, &xdot).unwrap();
+            let b = gi.qdot(&q, &xdot).unwrap();
+            let c = numeric.qdot(&q, &xdot).unwrap();
+            // (4.3) and (5.2)–(5.3) are the same law: agreement to rounding.
+            assert!((&a - &b).norm() < 1e-12 * a.norm(), "{robot}");
+            // The numeric baseline carries its difference error (≈ 1e-9 with Richardson).
+            assert!((&a - &c).norm() < 1e-6 * a.norm(), "{robot}: {}", (&a - &c).norm());
+            // Drift correction rows: J_e q̇ = [ẋ; b].
+            let lin = sm.linearize(&q).unwrap();
+            let rows = [0.3];
+            let d = ConstrainedSolver::qdot_with_rows(&gi, &q, &xdot, &rows).unwrap();
+            assert!(((&lin.constraint_grad * &d)[0] - 0.3).abs() < 1e-12);
+            let e = ConstrainedSolver::qdot_with_rows(&ej, &q, &xdot, &rows).unwrap();
+            assert!((&d - &e).norm() < 1e-12 * d.norm());
+        }
+    }
+
+    #[test]
+    fn singularities_are_named() {
+        let sm = model("planar3r", "sin_sq(2,3)");
+        let ej = ExtendedJacobian::new(&sm);
+        let gi = GeneralizedInverse::new(&sm);
+        let t = 2.0 * std::f64::consts::FRAC_PI_3;
+        let xdot = Vector2::new(0.1, 0.0);
+        for law in [&ej as &dyn VelocitySolver<_, _>, &gi] {
+            let err = law.qdot(&Vector3::new(0.2, t, t), &xdot).unwrap_err();
+            assert!(matches!(err, SolveError::Algorithmic { .. }), "{err}");
+            let err = law.qdot(&Vector3::new(0.2, 0.0, 0.0), &xdot).unwrap_err();
+            assert!(matches!(err, SolveError::Kinematic { .. }), "{err}");
+            let err = law.qdot(&Vector3::new(0.2, 0.5, 0.5), &Vector2::new(f64::NAN, 0.0));
+            assert_eq!(err, Err(SolveError::NonFinite("ẋ")));
+        }
+    }
+}
