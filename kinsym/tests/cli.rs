@@ -325,6 +325,18 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
         assert!(md.contains(needle), "errata list lacks {needle}");
     }
     assert!(md.contains("✓ correct") && md.contains("✗ misprint"));
+    // The closed-path experiment: the extended Jacobian returns (≤ 1e-8 rad after 10 cycles,
+    // the solvers issue's threshold), the pseudoinverse drifts (≥ 1e-3 rad).
+    let row = |law: &str| -> Vec<f64> {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{law}` |")))
+            .unwrap_or_else(|| panic!("no row for {law}"));
+        line.split('|').filter_map(|c| c.trim().parse::<f64>().ok()).collect()
+    };
+    assert!(row("extended_jacobian")[2] <= 1e-8, "{:?}", row("extended_jacobian"));
+    assert!(row("pseudoinverse")[2] >= 1e-3, "{:?}", row("pseudoinverse"));
+    assert!(md.contains("stops with a clear error") && md.contains("algorithmic singularity"));
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
     // Every figure is well-formed XML with an <svg> root.

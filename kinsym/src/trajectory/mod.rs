@@ -18,11 +18,15 @@
 //! bisection; this catches the removable crossings too, where q̇ stays bounded but the
 //! constrained extremum changes type (the paper's advice: avoid them).
 
+#[cfg(feature = "cli")]
+mod figure;
 mod initial;
 mod integrate;
 mod path;
 mod simulate;
 
+#[cfg(feature = "cli")]
+pub use figure::{arm_points, figure};
 pub use initial::{initial_configuration, initial_configuration_with, NewtonOptions, Start};
 pub use integrate::Integrator;
 pub use path::{Constant, Ellipse, FnPath, Lissajous, OrientationCone, Path, Polyline, PosePath};
