@@ -5,5 +5,6 @@ mod codegen;
 mod derivation;
 mod derive;
 mod display;
+mod poles;
 mod symbolic;
 mod trajectory;

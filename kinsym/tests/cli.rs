@@ -551,3 +551,132 @@ fn simulate_bad_input_gives_one_clear_error() {
     strict.extend(["--limits", "error"]);
     check_error(&strict, "outside its limits");
 }
+
+#[test]
+fn poles_reproduces_example_5_1_with_a_verdict() {
+    let (ok, text, err) =
+        kinsym(&["poles", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--on", "q3 = q2"]);
+    assert!(ok, "poles failed: {err}");
+    for needle in [
+        "computed (lowest): sin²q2 · (1 + 2 cos q2) · (3 + 8 cos q2 + 8 cos²q2)",
+        "claimed:           sin³q2 · (1 + 2 cos q2) · (3 + 8 cos q2 + 8 cos²q2)",
+        "same zero set: yes; same multiplicities: no; claim in lowest terms: no",
+        "its extra factor sin q2 cancels against every numerator of (5.4)",
+        "q2 = 2.094395102393 (2π/3)",
+        "q3 = q2 lies on the branch q2 − q3",
+    ] {
+        assert!(text.contains(needle), "output lacks {needle:?}:\n{text}");
+    }
+    insta::assert_snapshot!("poles_planar3r_sin_sq_2_3_on_q3_q2", text);
+}
+
+#[test]
+fn poles_json_has_factors_roots_branches_and_crossings() {
+    let (ok, out, err) = kinsym(&[
+        "poles",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--on",
+        "q3 = q2",
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "poles failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let factors = v["denominator_factors"].as_array().unwrap();
+    assert_eq!(factors.len(), 4);
+    for f in factors {
+        assert!(f["trig"].is_string() && f["halfangle"].is_string());
+        assert!(f["multiplicity"].as_u64().is_some_and(|k| k >= 1));
+        assert!(f["kind"] == "kinematic" || f["kind"] == "algorithmic");
+    }
+    let algorithmic: Vec<&Value> = factors.iter().filter(|f| f["kind"] == "algorithmic").collect();
+    assert_eq!(algorithmic.len(), 1);
+    assert_eq!(algorithmic[0]["halfangle"], "t2^2 - 3");
+    let roots = v["roots"].as_array().unwrap();
+    let third = 2.0 * std::f64::consts::PI / 3.0;
+    for target in [third, -third] {
+        assert!(roots.iter().any(|r| {
+            let i = r["factor"].as_u64().unwrap() as usize;
+            factors[i]["kind"] == "algorithmic" && (r["q"].as_f64().unwrap() - target).abs() < 1e-12
+        }));
+    }
+    let names: Vec<&str> =
+        v["G_factors"].as_array().unwrap().iter().map(|b| b["name"].as_str().unwrap()).collect();
+    assert_eq!(names, vec!["q2 − q3", "q2 + q3", "P (degree 8)"]);
+    let crossings = v["crossings"].as_array().unwrap();
+    assert_eq!(crossings.len(), 4);
+    let with_p: Vec<&Value> = crossings
+        .iter()
+        .filter(|c| c["branches"].as_array().unwrap().iter().any(|b| b == "P (degree 8)"))
+        .collect();
+    assert_eq!(with_p.len(), 2);
+    for c in with_p {
+        let q2 = c["q"]["q2"].as_f64().unwrap();
+        let q3 = c["q"]["q3"].as_f64().unwrap();
+        assert!((q2.abs() - 0.663_741_775_756).abs() < 1e-11 && (q3 - q2).abs() < 1e-12, "{c}");
+    }
+}
+
+#[test]
+fn poles_bad_relations_give_one_clear_error() {
+    let base = ["poles", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--on"];
+    for (relation, needle) in [
+        ("q3 = = q2", "expected one '='"),
+        ("q9 = q2", "joint q9 does not exist"),
+        ("q3 = q2 +", "at column 10"),
+        ("q3 = sin(q2", "q3 = sin(q2"),
+        ("q3 = q3", "expected the form 'qi = expression"),
+    ] {
+        let mut args = base.to_vec();
+        args.push(relation);
+        check_error(&args, needle);
+    }
+    check_error(&["poles", "--robot", "planar4r", "--objective", "sin_sq(2,3)"], "needs r = 1");
+}
+
+#[test]
+fn map_writes_a_valid_svg_with_a_legend() {
+    let path = std::env::temp_dir().join(format!("kinsym-map-{}.svg", std::process::id()));
+    let out = path.to_str().unwrap();
+    let (ok, stdout, err) = kinsym(&[
+        "map",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--out",
+        out,
+        "--resolution",
+        "40",
+    ]);
+    assert!(ok, "map failed: {err}");
+    assert!(stdout.contains("workspace and joint-space panels"), "{stdout}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("invalid SVG: {e}"));
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "svg");
+    assert!(root.attribute("width").is_some() && root.attribute("height").is_some());
+    let texts: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or_default().trim().to_owned())
+        .collect();
+    for needle in [
+        "det J_e = 0: algorithmic",
+        "det JJᵀ = 0: kinematic",
+        "G = 0: branch q2 − q3",
+        "solutions of G = 0",
+    ] {
+        assert!(texts.iter().any(|t| t.contains(needle)), "legend lacks {needle:?}: {texts:?}");
+    }
+    assert!(doc.descendants().filter(|n| n.has_tag_name("rect")).count() > 10, "filled pixels");
+    assert!(doc.descendants().filter(|n| n.has_tag_name("polyline")).count() > 10, "curves");
+    let _ = std::fs::remove_file(&path);
+    check_error(
+        &["map", "--robot", "planar3r", "--objective", "sin_sq(2,3)", "--resolution", "3"],
+        "--resolution must be between 10 and 2000",
+    );
+}

@@ -197,6 +197,13 @@ impl Poly {
         Poly { terms }
     }
 
+    /// Wraps terms that are already sorted by decreasing monomial, distinct and non-zero.
+    pub(crate) fn from_sorted_terms(terms: Vec<(Monomial, Rational)>) -> Poly {
+        debug_assert!(terms.windows(2).all(|w| w[0].0 > w[1].0), "terms out of order");
+        debug_assert!(terms.iter().all(|(_, c)| !c.is_zero()), "zero coefficient");
+        Poly { terms }
+    }
+
     /// The terms, by decreasing monomial.
     pub fn terms(&self) -> &[(Monomial, Rational)] {
         &self.terms

@@ -14,7 +14,9 @@ use kinsym::evaluation::Evaluator;
 use kinsym::show;
 use kinsym::Graph;
 
+mod map;
 mod paper;
+mod poles;
 mod problem;
 mod simulate;
 
@@ -73,6 +75,12 @@ enum Command {
         #[arg(long)]
         stats: bool,
     },
+    /// (5.4) in lowest terms: the factored common denominator (kinematic and algorithmic
+    /// factors), its real roots, the branches of G = 0 and their crossings on a relation.
+    Poles(poles::PolesArgs),
+    /// Draw where the extended Jacobian has solutions and where det J_e and det JJᵀ vanish,
+    /// over the workspace (planar arms) and a 2-D joint slice, as an SVG file.
+    Map(map::MapArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -152,6 +160,8 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 out.write_all(text.as_bytes())?;
             }
         }
+        Command::Poles(args) => poles::run(args, out)?,
+        Command::Map(args) => map::run(args, out)?,
     }
     Ok(())
 }
