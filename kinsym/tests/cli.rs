@@ -680,3 +680,32 @@ fn map_writes_a_valid_svg_with_a_legend() {
         "--resolution must be between 10 and 2000",
     );
 }
+
+#[test]
+fn simulate_warns_near_a_branch_crossing() {
+    // On q2 = q3 the branch meets the degree-8 branch P at q2 = q3 ≈ 0.6637, wrist distance
+    // ρ = 1 + 2 cos(0.6637) ≈ 2.575; this circle reaches ρ = 2.55 and passes close by.
+    let args = |radius: &str| {
+        kinsym(&[
+            "simulate",
+            "--robot",
+            "planar3r",
+            "--objective",
+            "sin_sq(2,3)",
+            "--path",
+            &format!("circle:1.5,0,{radius}"),
+            "--cycles",
+            "1",
+            "--law",
+            "extended_jacobian",
+            "--guess",
+            "-0.6,0.66,0.66",
+        ])
+    };
+    let (ok, _, err) = args("1.05");
+    assert!(ok, "{err}");
+    assert!(err.contains("crossing of the branches q2 − q3 and P"), "{err}");
+    // Example 4.3's circle (ρ ≤ 2) stays far from every crossing.
+    let (ok, _, err) = args("0.5");
+    assert!(ok && !err.contains("crossing"), "{err}");
+}

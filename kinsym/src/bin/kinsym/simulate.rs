@@ -313,6 +313,59 @@ fn text_table(outcomes: &[Outcome]) -> String {
     s
 }
 
+/// How close (in radians, per joint) a trajectory may pass to a branch crossing before it is
+/// warned about: within this, one integration step can jump to the other branch.
+const CROSSING_RADIUS: f64 = 0.05;
+
+/// Warnings for runs that pass near a crossing of two branches of G = 0, where ∇G = 0 and J_e is
+/// singular although the factor cancels from (5.4) (DESIGN.md §1): the extended Jacobian can
+/// switch branch there. The crossings come from the exact analysis of `kinsym poles`, which is
+/// attempted only for small arms (it is exact, and large arms exceed its budget).
+fn crossing_warnings(
+    graph: &mut Graph,
+    d: &Derivation,
+    robot: &str,
+    outcomes: &[Outcome],
+) -> Vec<String> {
+    if d.redundancy() != 1 || d.model.dof() > 4 {
+        return Vec::new();
+    }
+    let Ok(analysis) = kinsym::poles::analyse(graph, d, robot, &kinsym::poles::Options::default())
+    else {
+        return Vec::new();
+    };
+    let joint_index =
+        |name: &str| name.strip_prefix('q').and_then(|k| k.parse::<usize>().ok()).map(|k| k - 1);
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    let mut warnings = Vec::new();
+    for o in outcomes {
+        let Ok(run) = &o.run else { continue };
+        for c in &analysis.crossings {
+            let coords: Vec<(usize, f64)> =
+                c.q.iter().filter_map(|(n, v)| Some((joint_index(n)?, *v))).collect();
+            let near = run.samples.iter().map(|s| {
+                coords
+                    .iter()
+                    .map(|&(i, v)| s.q.get(i).map_or(f64::INFINITY, |&x| wrap(x - v).abs()))
+                    .fold(0.0, f64::max)
+            });
+            let closest = near.fold(f64::INFINITY, f64::min);
+            if closest < CROSSING_RADIUS {
+                let at: Vec<String> = c.q.iter().map(|(n, v)| format!("{n} = {v:.4}")).collect();
+                warnings.push(format!(
+                    "{}: the path passes within {closest:.3} rad of a crossing of the branches {} of G = 0 at ({}): J_e is singular there and the law may switch branch",
+                    o.law.name(),
+                    c.branches.join(" and "),
+                    at.join(", ")
+                ));
+            }
+        }
+    }
+    warnings
+}
+
 /// Runs `kinsym simulate`.
 pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let laws_wanted = parse_laws(&args.law)?;
@@ -449,6 +502,9 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
                 eprintln!("warning: {}: {w}", o.law.name());
             }
         }
+    }
+    for w in crossing_warnings(&mut graph, &d, &p.robot, &outcomes) {
+        eprintln!("warning: {w}");
     }
     match args.format {
         Format::Json => {
