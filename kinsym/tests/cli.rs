@@ -337,6 +337,12 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
     assert!(row("extended_jacobian")[2] <= 1e-8, "{:?}", row("extended_jacobian"));
     assert!(row("pseudoinverse")[2] >= 1e-3, "{:?}", row("pseudoinverse"));
     assert!(md.contains("stops with a clear error") && md.contains("algorithmic singularity"));
+    // Example 5.1: the algorithmic poles at ±2π/3 to 1e-12, and the verdict on the paper.
+    assert!(
+        md.contains("q2 = 2.094395102393") && md.contains("q2 = -2.094395102393"),
+        "±2π/3 roots"
+    );
+    assert!(md.contains("**Verdict on Example 5.1**") && md.contains("P (degree 8)"));
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
     // Every figure is well-formed XML with an <svg> root.

@@ -425,6 +425,51 @@ fn section_closed_path(
     Ok(sec)
 }
 
+/// §5: Example 5.1 and the branches of G = 0, by the exact singularity analysis, and the
+/// singularity map.
+fn section_poles(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Section, ReportError> {
+    let name = "Example 5.1";
+    let d = planar3r(graph, "planar3r", "sin_sq(2,3)")?;
+    let options = crate::poles::Options { relation: Some("q3 = q2".into()), ..Default::default() };
+    let analysis = crate::poles::analyse(graph, &d, "planar3r", &options).map_err(step(name))?;
+    let mut sec =
+        Section::new("Example 5.1: the poles of (5.4) in lowest terms, and the branches of G = 0");
+    sec.para(
+        "The singularities that matter are the poles of the row vector (5.4),          (∂G/∂q · J⁺)/(∂G/∂q · n_J), written in lowest terms. kinsym substitutes tᵢ = tan(qᵢ/2),          restricts to the branch q3 = q2 before reducing, cancels common factors by exact          multivariate GCD, factors the denominator over Q, and isolates its real roots. The full          output of `kinsym poles --robot planar3r --objective \"sin_sq(2,3)\" --on \"q3 = q2\"`:",
+    );
+    sec.code(analysis.to_text(graph));
+    let branches: Vec<String> =
+        analysis.g_factors.iter().map(|b| format!("`{}` (degree {})", b.name, b.degree)).collect();
+    sec.para(format!(
+        "G factors into {} branches: {}. The paper mentions only q2 = q3.",
+        branches.len(),
+        branches.join(", ")
+    ));
+    if let Some(c) = &analysis.example_5_1 {
+        sec.para(format!("**Verdict on Example 5.1**: {}", c.verdict));
+        findings.push(format!(
+            "Example 5.1: same zero set {}, same multiplicities {}, paper's denominator in lowest terms {}",
+            c.same_zero_set, c.same_multiplicities, c.claim_in_lowest_terms
+        ));
+    }
+    findings.push(format!("G = 0 has {} branches: {}", branches.len(), branches.join(", ")));
+    // A coarser grid than `kinsym map`'s default keeps the report fast (the map is a picture).
+    let map_options = crate::map::MapOptions { resolution: 100, ..Default::default() };
+    let torus =
+        crate::poles::analyse(graph, &d, "planar3r", &crate::poles::Options::default()).ok();
+    let title = "planar3r, g = sin_sq(2,3): singularities of the extended Jacobian";
+    if let Ok(map) = crate::map::compute(graph, &d, torus.as_ref(), title, &map_options, &|| {}) {
+        if let Ok(svg) = crate::map::render_svg(&map) {
+            sec.figure(
+                "fig_singularity_map.svg",
+                "Solutions of G = 0 over the workspace with det J_e = 0 (algorithmic) and det JJᵀ = 0 (kinematic), and the branches in the (q2, q3) plane",
+                svg,
+            );
+        }
+    }
+    Ok(sec)
+}
+
 /// Writes `report.md`, `report.html` and the figures into `out`; `on_section` is called with
 /// the index and title of each section as it is finished (for a progress bar).
 pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summary, ReportError> {
@@ -436,8 +481,8 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     let mut graph = Graph::new();
     let mut findings = Vec::new();
     type Builder = fn(&mut Graph, &mut Vec<String>) -> Result<Section, ReportError>;
-    let builders: [Builder; 4] =
-        [section_robot, section_manipulability, section_table, section_closed_path];
+    let builders: [Builder; 5] =
+        [section_robot, section_manipulability, section_table, section_closed_path, section_poles];
     let mut secs = Vec::new();
     for (i, b) in builders.iter().enumerate() {
         let s = b(&mut graph, &mut findings)?;
