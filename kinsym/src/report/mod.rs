@@ -470,6 +470,42 @@ fn section_poles(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
     Ok(sec)
 }
 
+/// §6: §3's functional constraint q2 + q3 = C and its intrinsic singularities.
+fn section_functional(
+    graph: &mut Graph,
+    findings: &mut Vec<String>,
+) -> Result<Section, ReportError> {
+    let name = "functional constraint";
+    let (chain, task) = Chain::preset(graph, "planar:r1,r2,r3").map_err(step(name))?;
+    let model = chain.model(graph, task).map_err(step(name))?;
+    let (q2, q3) = (graph.sym(model.joints[1]), graph.sym(model.joints[2]));
+    let relation = graph.add(&[q2, q3]);
+    // J extended by ∂h/∂q for h = q2 + q3, by the same code as the extended Jacobian.
+    let ext = crate::derivation::Extension::functional(graph, &model, vec![relation])
+        .map_err(step(name))?;
+    // On the constraint, q3 = C − q2.
+    let c = graph.symbol("C");
+    let q3_on = graph.sub(c, q2);
+    let det = graph.substitute(ext.det, &[(model.joints[2], q3_on)]);
+    let (shown, latex) = show(graph, det);
+    let paper = parse::parse(graph, "r1*sin(q2) + r3*sin(q2 - C)").map_err(step(name))?;
+    let r2 = graph.symbol("r2");
+    let scaled = graph.mul(&[r2, paper]);
+    let agrees = simplify::equivalent(graph, det, scaled).map_err(step(name))?;
+    let mut sec = Section::new("§3: the functional constraint q2 + q3 = C");
+    sec.para(
+        "Imposing q2 + q3 = C resolves the redundancy too: J is extended by the gradient of the          relation instead of ∂G/∂q. Its determinant, on the constraint q3 = C − q2, locates the          intrinsic singularities of the constrained mechanism:",
+    );
+    sec.code(format!("det [J; ∂(q2+q3)/∂q] at q3 = C − q2:  {shown}"));
+    sec.math(format!("\\det J_h = {latex}"));
+    let verdict = if agrees { "agrees" } else { "does NOT agree" };
+    sec.para(format!(
+        "The paper says the constrained Jacobian loses rank where r1 sin θ2 + r3 sin(θ2 − C) = 0;          kinsym's determinant is r2 times that expression ({verdict}, canonical comparison), so          the singular set is the same, and it is met for every C (for instance θ2 = 0 when C = 0):          unavoidable singularities that the extended Jacobian does not introduce."
+    ));
+    findings.push(format!("§3: det of the functional-constraint Jacobian {verdict} with r2·(r1 sin q2 + r3 sin(q2 − C))"));
+    Ok(sec)
+}
+
 /// Writes `report.md`, `report.html` and the figures into `out`; `on_section` is called with
 /// the index and title of each section as it is finished (for a progress bar).
 pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summary, ReportError> {
@@ -481,8 +517,14 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     let mut graph = Graph::new();
     let mut findings = Vec::new();
     type Builder = fn(&mut Graph, &mut Vec<String>) -> Result<Section, ReportError>;
-    let builders: [Builder; 5] =
-        [section_robot, section_manipulability, section_table, section_closed_path, section_poles];
+    let builders: [Builder; 6] = [
+        section_robot,
+        section_manipulability,
+        section_table,
+        section_closed_path,
+        section_poles,
+        section_functional,
+    ];
     let mut secs = Vec::new();
     for (i, b) in builders.iter().enumerate() {
         let s = b(&mut graph, &mut findings)?;
