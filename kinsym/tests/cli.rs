@@ -345,6 +345,7 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
     assert!(md.contains("**Verdict on Example 5.1**") && md.contains("P (degree 8)"));
     // §3: the functional constraint's singular set, checked against the paper's expression.
     assert!(md.contains("(agrees, canonical comparison)"), "§3 functional constraint");
+    assert!(md.contains("Speed: generated against numeric solvers (indicative)"));
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
     // Every figure is well-formed XML with an <svg> root.

@@ -506,6 +506,76 @@ fn section_functional(
     Ok(sec)
 }
 
+/// §7: speed, measured on the spot with a short timing loop (indicative; the criterion benches
+/// in BENCHMARKS.md are the reference, and they time the compiled generated code).
+fn section_speed(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Section, ReportError> {
+    use crate::solve::{Law, LawSettings, Laws};
+    let name = "speed";
+    let d = planar3r(graph, "planar3r", "sin_sq(2,3)")?;
+    let kernels = crate::emit::Kernels::new(graph, &d).map_err(step(name))?;
+    let laws = Laws::new(graph, &d, &[]).map_err(step(name))?;
+    let settings = LawSettings::default();
+    let mut ring = Vec::new();
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 5.0 - 2.5
+    };
+    let numeric = laws.build(Law::ExtendedJacobianNumeric, &settings).map_err(step(name))?;
+    while ring.len() < 64 {
+        let q = nalgebra::DVector::from_fn(3, |_, _| next());
+        let x = nalgebra::DVector::from_fn(2, |_, _| next() / 5.0);
+        if numeric.qdot(&q, &x).is_ok() {
+            ring.push((q, x));
+        }
+    }
+    const CALLS: usize = 20_000;
+    let time = |f: &mut dyn FnMut(&nalgebra::DVector<f64>, &nalgebra::DVector<f64>) -> f64| {
+        let start = std::time::Instant::now();
+        let mut sink = 0.0;
+        for k in 0..CALLS {
+            let (q, x) = &ring[k % ring.len()];
+            sink += f(q, x);
+        }
+        (start.elapsed().as_secs_f64() / CALLS as f64, sink)
+    };
+    let program = &kernels.qdot;
+    let (t_program, _) = time(&mut |q, x| program.run(&[q.as_slice(), x.as_slice()])[0]);
+    let mut rows = Vec::new();
+    let mut entry =
+        |label: &str, t: f64| rows.push(vec![label.to_owned(), format!("{:.3} µs", t * 1e6)]);
+    entry("generated program, run by kinsym's program interpreter", t_program);
+    let mut times = vec![("interpreted", t_program)];
+    for (label, law) in [
+        ("extended Jacobian on the symbolic tape (interpreter)", Law::ExtendedJacobian),
+        ("ExtendedJacobianNumeric (finite differences)", Law::ExtendedJacobianNumeric),
+        ("PseudoInverse (SVD)", Law::PseudoInverse),
+    ] {
+        let solver = laws.build(law, &settings).map_err(step(name))?;
+        let (t, _) = time(&mut |q, x| solver.qdot(q, x).map_or(0.0, |v| v[0]));
+        entry(label, t);
+        times.push((label, t));
+    }
+    let mut sec = Section::new("Speed: generated against numeric solvers (indicative)");
+    sec.para(format!(
+        "A short timing loop run by this command ({CALLS} calls each on 64 random configurations,          one core): indicative only. The report cannot link the compiled solvers of `generated/`,          so the generated kernel appears here as its instruction list interpreted by kinsym          ({}); the compiled kernel measured by criterion runs in about 35 ns, 430× faster than          ExtendedJacobianNumeric and 36× faster than the SVD pseudoinverse (BENCHMARKS.md,          `cargo bench --bench solvers`).",
+        kernels.qdot_op_count()
+    ));
+    sec.table(&["solver (planar 3R, sin_sq(2,3))", "time per q̇"], rows);
+    let numeric_t = times
+        .iter()
+        .find(|(l, _)| l.starts_with("ExtendedJacobianNumeric"))
+        .map_or(f64::NAN, |t| t.1);
+    findings.push(format!(
+        "speed (indicative): interpreted generated program {:.2} µs, numeric extended Jacobian {:.2} µs per q̇",
+        t_program * 1e6,
+        numeric_t * 1e6
+    ));
+    Ok(sec)
+}
+
 /// Writes `report.md`, `report.html` and the figures into `out`; `on_section` is called with
 /// the index and title of each section as it is finished (for a progress bar).
 pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summary, ReportError> {
@@ -517,13 +587,14 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     let mut graph = Graph::new();
     let mut findings = Vec::new();
     type Builder = fn(&mut Graph, &mut Vec<String>) -> Result<Section, ReportError>;
-    let builders: [Builder; 6] = [
+    let builders: [Builder; 7] = [
         section_robot,
         section_manipulability,
         section_table,
         section_closed_path,
         section_poles,
         section_functional,
+        section_speed,
     ];
     let mut secs = Vec::new();
     for (i, b) in builders.iter().enumerate() {

@@ -8,7 +8,7 @@ use anyhow::{Context as _, Result};
 /// Writes the report into `dir` and returns the summary text for the terminal.
 pub fn run(dir: &Path) -> Result<String> {
     let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(6);
+        let bar = indicatif::ProgressBar::new(7);
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
