@@ -924,7 +924,14 @@ pub fn render_svg(map: &Map) -> Result<String, MapError> {
             texts.len().div_ceil(2)
         }
     };
-    let ws_lines = map.workspace.as_ref().map_or(0, |_| 6);
+    // One legend line per solution count present, plus the algorithmic and kinematic marks.
+    let ws_lines = map.workspace.as_ref().map_or(0, |ws| {
+        let mut counts: Vec<u8> =
+            ws.counts.iter().zip(&ws.reachable).filter(|(_, &r)| r).map(|(&c, _)| c).collect();
+        counts.sort_unstable();
+        counts.dedup();
+        counts.len() + 2
+    });
     let slice_lines = map
         .slice
         .as_ref()
