@@ -179,65 +179,72 @@ impl ExtendedJacobian {
     }
 }
 
-impl<N: Dim, M: Dim> VelocitySolver<N, M> for ExtendedJacobian
-where
-    DefaultAllocator: SolverAlloc<N, M>,
-{
-    fn name(&self) -> &str {
-        "extended_jacobian"
-    }
+/// The trait impls shared by the two symbolic laws, which differ only in their `solve`.
+macro_rules! symbolic_law {
+    ($law:ident, $name:literal) => {
+        impl<N: Dim, M: Dim> VelocitySolver<N, M> for $law
+        where
+            DefaultAllocator: SolverAlloc<N, M>,
+        {
+            fn name(&self) -> &str {
+                $name
+            }
 
-    fn dof(&self) -> usize {
-        self.evaluator.dof()
-    }
+            fn dof(&self) -> usize {
+                self.evaluator.dof()
+            }
 
-    fn task_dim(&self) -> usize {
-        self.evaluator.task_dim()
-    }
+            fn task_dim(&self) -> usize {
+                self.evaluator.task_dim()
+            }
 
-    fn qdot(
-        &self,
-        q: &OVector<f64, N>,
-        xdot: &OVector<f64, M>,
-    ) -> Result<OVector<f64, N>, SolveError> {
-        let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
-        self.solve(q, xdot, &vec![0.0; r])
-    }
+            fn qdot(
+                &self,
+                q: &OVector<f64, N>,
+                xdot: &OVector<f64, M>,
+            ) -> Result<OVector<f64, N>, SolveError> {
+                let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
+                self.solve(q, xdot, &vec![0.0; r])
+            }
 
-    fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
-        Some(self)
-    }
+            fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
+                Some(self)
+            }
+        }
+
+        impl<N: Dim, M: Dim> ConstrainedSolver<N, M> for $law
+        where
+            DefaultAllocator: SolverAlloc<N, M>,
+        {
+            fn rows(&self) -> usize {
+                self.evaluator.dof() - self.evaluator.task_dim()
+            }
+
+            fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
+                Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
+            }
+
+            fn target(&self) -> Option<Vec<f64>> {
+                Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
+            }
+
+            fn qdot_with_rows(
+                &self,
+                q: &OVector<f64, N>,
+                xdot: &OVector<f64, M>,
+                rows_rhs: &[f64],
+            ) -> Result<OVector<f64, N>, SolveError> {
+                self.solve(q, xdot, rows_rhs)
+            }
+
+            fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
+                regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
+            }
+        }
+    };
 }
 
-impl<N: Dim, M: Dim> ConstrainedSolver<N, M> for ExtendedJacobian
-where
-    DefaultAllocator: SolverAlloc<N, M>,
-{
-    fn rows(&self) -> usize {
-        self.evaluator.dof() - self.evaluator.task_dim()
-    }
-
-    fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
-        Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
-    }
-
-    fn target(&self) -> Option<Vec<f64>> {
-        Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
-    }
-
-    fn qdot_with_rows(
-        &self,
-        q: &OVector<f64, N>,
-        xdot: &OVector<f64, M>,
-        rows_rhs: &[f64],
-    ) -> Result<OVector<f64, N>, SolveError> {
-        self.solve(q, xdot, rows_rhs)
-    }
-
-    fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
-        regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
-    }
-}
+symbolic_law!(ExtendedJacobian, "extended_jacobian");
 
 /// (5.2)–(5.3), generalised to r ≥ 1: q̇ = J⁺ẋ − Z(∂G·Z)⁻¹·∂G·J⁺ẋ on the symbolic J, Z and
 /// ∂G/∂q. For r = 1 this is q̇ = J⁺ẋ − v·n_J with v = (∂G·J⁺ẋ)/(∂G·n_J). It equals (4.3)
@@ -303,65 +310,7 @@ impl GeneralizedInverse {
     }
 }
 
-impl<N: Dim, M: Dim> VelocitySolver<N, M> for GeneralizedInverse
-where
-    DefaultAllocator: SolverAlloc<N, M>,
-{
-    fn name(&self) -> &str {
-        "generalized_inverse"
-    }
-
-    fn dof(&self) -> usize {
-        self.evaluator.dof()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.evaluator.task_dim()
-    }
-
-    fn qdot(
-        &self,
-        q: &OVector<f64, N>,
-        xdot: &OVector<f64, M>,
-    ) -> Result<OVector<f64, N>, SolveError> {
-        let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
-        self.solve(q, xdot, &vec![0.0; r])
-    }
-
-    fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
-        Some(self)
-    }
-}
-
-impl<N: Dim, M: Dim> ConstrainedSolver<N, M> for GeneralizedInverse
-where
-    DefaultAllocator: SolverAlloc<N, M>,
-{
-    fn rows(&self) -> usize {
-        self.evaluator.dof() - self.evaluator.task_dim()
-    }
-
-    fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
-        Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
-    }
-
-    fn target(&self) -> Option<Vec<f64>> {
-        Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
-    }
-
-    fn qdot_with_rows(
-        &self,
-        q: &OVector<f64, N>,
-        xdot: &OVector<f64, M>,
-        rows_rhs: &[f64],
-    ) -> Result<OVector<f64, N>, SolveError> {
-        self.solve(q, xdot, rows_rhs)
-    }
-
-    fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
-        regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
-    }
-}
+symbolic_law!(GeneralizedInverse, "generalized_inverse");
 
 /// The symbolic derivation as a [`Model`]: J, G, ∂G/∂q and det J_e from their expressions on
 /// one tape, the task point from the tip pose compiled to another.
