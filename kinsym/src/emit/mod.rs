@@ -1,11 +1,12 @@
 //! Code generation: a derivation as a formatted, branch-free Rust module.
 //!
 //! [`Kernels`] lowers the quantities a solver needs to straight-line programs
-//! ([`crate::cse`]): J, g, G, J_e, and q̇ = J_e⁻¹[ẋ; 0] by Cramer's rule — the numerators
-//! Σⱼ ẋⱼ·C_ji from the cofactors of J_e's task rows, and det J_e — so that the hot function is
-//! a fixed sequence of arithmetic with one `sin_cos` per joint. For each kernel the raw DAG and
-//! the display forms (angle sums contracted, common factors out) are both lowered and the
-//! cheaper program is kept. [`emit_rust`] turns the kernels into a module (tokens built with
+//! ([`crate::cse`]): J, g, G, J_e, det J_e, and q̇ = J_e⁻¹[ẋ; 0] — by Cramer's rule (the
+//! cofactors of J_e's task rows) or by the generalised-inverse form (5.2)–(5.3), with ∂G/∂q
+//! taken forward, by a reverse sweep, or by a second sweep through the shared adjoints of ∇g —
+//! so that the hot function is a fixed sequence of arithmetic with one `sin_cos` per joint.
+//! Every combination, and for J the raw DAG against the display form (angle sums contracted,
+//! common factors out), is lowered, and the cheapest program is kept. [`emit_rust`] turns the kernels into a module (tokens built with
 //! `quote`, formatted by `prettyplease`) with a safe `Solver` wrapper; the build script of
 //! `generated/`, `kinsym emit` and `#[derive(Solver)]` all go through it.
 
@@ -102,7 +103,7 @@ pub struct Kernels {
     pub dof: usize,
     /// m.
     pub task_dim: usize,
-    /// q, xdot → Cramer numerators (n), det J_e, and the Hadamard bound Π‖row of J_e‖.
+    /// q, xdot → q̇ (n), det J_e, and the Hadamard bound Π‖row of J_e‖.
     pub qdot: Program,
     /// q → J, row by row.
     pub jacobian: Program,
@@ -358,7 +359,6 @@ impl Kernels {
         if cost(&shared_constraint) < cost(&constraint) {
             constraint = shared_constraint;
         }
-        let _ = jac_entries;
         Ok(Kernels {
             dof: n,
             task_dim: m,
