@@ -9,6 +9,10 @@
 #![deny(missing_docs)]
 #![doc = include_str!("../../README.md")]
 
+// Lets the checked-in generated kernel of the report name `::kinsym::…` paths exactly as
+// generated code outside this crate does.
+extern crate self as kinsym;
+
 pub mod cse;
 pub mod derivation;
 pub mod diff;

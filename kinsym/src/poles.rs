@@ -116,6 +116,14 @@ pub enum FactorPoly {
 }
 
 impl FactorPoly {
+    /// Whether the factor involves no angle, only parameters (e.g. a link length `r2`).
+    pub fn is_parameter_only(&self, vars: &HalfAngle) -> bool {
+        match self {
+            FactorPoly::Poly(p) => p.variables().iter().all(|&v| !vars.is_angle(v)),
+            FactorPoly::AtPi(_) => false,
+        }
+    }
+
     fn form(&self, n: usize) -> Form {
         match self {
             FactorPoly::Poly(p) => Form::of(p.clone(), n),
@@ -739,32 +747,20 @@ pub fn analyse(
 
     // G: its branches.
     let g_low = gv_full.lowest_terms();
-    let gfz = factor(&g_low.num);
+    let gfz = numerator_factors(graph, &vars, &g_low);
     let mut g_factors = Vec::new();
     let mut nonlinear = Vec::new();
-    for f in &gfz.factors {
-        let p = FactorPoly::Poly(f.poly.clone());
-        let info = factor_info(graph, &vars, &p, f.proven_irreducible);
-        let name = branch_name(graph, &vars, &f.poly);
+    for (info, multiplicity) in gfz.factors {
+        let (name, degree) = match &info.factor {
+            FactorPoly::Poly(p) => (branch_name(graph, &vars, p), p.total_degree().max(0) as u32),
+            FactorPoly::AtPi(i) => {
+                (Some(format!("{} − π", graph.symbol_name(vars.angles[*i as usize]))), 1)
+            }
+        };
         if name.is_none() {
             nonlinear.push(g_factors.len());
         }
-        let degree = f.poly.total_degree().max(0) as u32;
-        g_factors.push(Branch {
-            name: name.unwrap_or_default(),
-            info,
-            multiplicity: f.multiplicity,
-            degree,
-        });
-    }
-    for i in 0..na as u32 {
-        let zero_order = -g_low.order_at_pi(i);
-        if zero_order > 0 {
-            let p = FactorPoly::AtPi(i);
-            let info = factor_info(graph, &vars, &p, true);
-            let name = format!("{} − π", graph.symbol_name(vars.angles[i as usize]));
-            g_factors.push(Branch { name, info, multiplicity: zero_order as u32, degree: 1 });
-        }
+        g_factors.push(Branch { name: name.unwrap_or_default(), info, multiplicity, degree });
     }
     for (k, &i) in nonlinear.iter().enumerate() {
         let deg = g_factors[i].degree;
@@ -962,6 +958,68 @@ fn adjugate(
         }
     }
     Ok(adj)
+}
+
+/// The irreducible factors of a trigonometric expression, found by the pole machinery: the
+/// half-angle form in lowest terms, its numerator factored over Q, and the zeros at qᵢ = π.
+#[derive(Clone, Debug)]
+pub struct TrigFactors {
+    /// The half-angle variables (angles, then the parameters met).
+    pub vars: HalfAngle,
+    /// The constant factor of the numerator.
+    pub unit: Rational,
+    /// The irreducible factors with their multiplicities.
+    pub factors: Vec<(FactorInfo, u32)>,
+    /// Whether the expression has a non-constant denominator (whose zeros are poles, not zeros).
+    pub has_denominator: bool,
+}
+
+/// Factors `e`, a polynomial in sines and cosines of `angles` (other symbols are parameters),
+/// into irreducible trigonometric factors: the zero set of `e` is the union of the factors'.
+///
+/// # Example
+/// ```
+/// use kinsym::{expr::Graph, parse::parse, poles::factor_trig};
+/// let mut g = Graph::new();
+/// let e = parse(&mut g, "sin(q2) + sin(2*q2)").unwrap();
+/// let q2 = g.find_symbol("q2").unwrap();
+/// let f = factor_trig(&mut g, e, &[q2], 60_000).unwrap();
+/// // sin q2 · (1 + 2 cos q2), and sin q2 = 2 sin(q2/2) cos(q2/2) over the half-angle tangent.
+/// let shown: Vec<&str> = f.factors.iter().map(|(i, _)| i.trig.as_str()).collect();
+/// assert_eq!(shown, ["sin(q2/2)", "1 + 2 cos q2", "cos(q2/2)"]);
+/// ```
+pub fn factor_trig(
+    graph: &mut Graph,
+    e: ExprId,
+    angles: &[SymbolId],
+    term_limit: usize,
+) -> Result<TrigFactors, PolesError> {
+    let mut conv = Converter::new(graph, angles, term_limit);
+    let value = conv.convert(e).map_err(|err| PolesError::from(err).at("the half-angle form"))?;
+    let vars = conv.vars.clone();
+    let low = value.lowest_terms();
+    let mut out = numerator_factors(graph, &vars, &low);
+    out.has_denominator = !low.den.as_constant().is_some_and(|c| c.is_one());
+    Ok(out)
+}
+
+/// The factors of the numerator of a half-angle function in lowest terms: the factors of its
+/// polynomial numerator, then `cos(qᵢ/2)` for each angle where it vanishes at qᵢ = π.
+fn numerator_factors(graph: &mut Graph, vars: &HalfAngle, low: &HalfAngleFn) -> TrigFactors {
+    let fz = factor(&low.num);
+    let mut factors = Vec::new();
+    for f in &fz.factors {
+        let p = FactorPoly::Poly(f.poly.clone());
+        factors.push((factor_info(graph, vars, &p, f.proven_irreducible), f.multiplicity));
+    }
+    for i in 0..vars.n_angles() as u32 {
+        let zero_order = -low.order_at_pi(i);
+        if zero_order > 0 {
+            let p = FactorPoly::AtPi(i);
+            factors.push((factor_info(graph, vars, &p, true), zero_order as u32));
+        }
+    }
+    TrigFactors { vars: vars.clone(), unit: fz.unit, factors, has_denominator: false }
 }
 
 fn factor_info(graph: &mut Graph, vars: &HalfAngle, p: &FactorPoly, proven: bool) -> FactorInfo {

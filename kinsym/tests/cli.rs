@@ -345,7 +345,24 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
     assert!(md.contains("**Verdict on Example 5.1**") && md.contains("P (degree 8)"));
     // §3: the functional constraint's singular set, checked against the paper's expression.
     assert!(md.contains("(agrees, canonical comparison)"), "§3 functional constraint");
+    // …and its factors by the pole machinery: the link length r2 and one intrinsic factor.
+    assert!(md.contains("splits det J_h into 2 irreducible factors"), "§3 factors");
+    assert!(md.contains("| r2 | r2 | 1 |"), "§3: r2 is a factor");
+    // Speed: the compiled generated kernel agrees with the tape (rounding) and the numeric law
+    // (central differences, h² ≈ 1e-6 relative), and beats the ratios.
     assert!(md.contains("Speed: generated against numeric solvers (indicative)"));
+    let number_after = |key: &str| -> f64 {
+        let at = md.find(key).unwrap_or_else(|| panic!("no {key:?}")) + key.len();
+        let text: String = md[at..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-'))
+            .collect();
+        text.trim_end_matches('.').parse().unwrap_or_else(|_| panic!("{key:?} → {text:?}"))
+    };
+    // Fixed seed: 1.5e-13 here; cond(J_e)·ε on these configurations leaves room for other libms.
+    assert!(number_after("evaluated on kinsym's tape to ") < 1e-10);
+    assert!(number_after("and with ExtendedJacobianNumeric to ") < 1e-4);
+    assert!(number_after("Here the generated kernel was ") >= 20.0);
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
     // Every figure is well-formed XML with an <svg> root.

@@ -8,6 +8,18 @@
 
 mod doc;
 mod figures;
+/// The planar 3R + `sin_sq(2,3)` solver exactly as the emitter writes it, checked in and
+/// compiled into the binary so that the speed section times real generated code (the
+/// `generated` crate cannot be linked here: it depends on kinsym). The test
+/// `checked_in_kernel_is_current` keeps the file equal to the emitter's output.
+#[rustfmt::skip]
+#[allow(
+    dead_code,
+    clippy::all,
+    clippy::pedantic,
+    reason = "generated straight-line arithmetic, as in the `generated` crate"
+)]
+mod kernel;
 
 use std::path::{Path, PathBuf};
 
@@ -435,7 +447,7 @@ fn section_poles(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
     let mut sec =
         Section::new("Example 5.1: the poles of (5.4) in lowest terms, and the branches of G = 0");
     sec.para(
-        "The singularities that matter are the poles of the row vector (5.4),          (∂G/∂q · J⁺)/(∂G/∂q · n_J), written in lowest terms. kinsym substitutes tᵢ = tan(qᵢ/2),          restricts to the branch q3 = q2 before reducing, cancels common factors by exact          multivariate GCD, factors the denominator over Q, and isolates its real roots. The full          output of `kinsym poles --robot planar3r --objective \"sin_sq(2,3)\" --on \"q3 = q2\"`:",
+        "The singularities that matter are the poles of the row vector (5.4), (∂G/∂q · J⁺)/(∂G/∂q · n_J), written in lowest terms. kinsym substitutes tᵢ = tan(qᵢ/2), restricts to the branch q3 = q2 before reducing, cancels common factors by exact multivariate GCD, factors the denominator over Q, and isolates its real roots. The full output of `kinsym poles --robot planar3r --objective \"sin_sq(2,3)\" --on \"q3 = q2\"`:",
     );
     sec.code(analysis.to_text(graph));
     let branches: Vec<String> =
@@ -453,6 +465,13 @@ fn section_poles(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
         ));
     }
     findings.push(format!("G = 0 has {} branches: {}", branches.len(), branches.join(", ")));
+    sec.para(
+        "In the figure below, the right panel plots every branch of G = 0 in the (q2, q3) plane (G does not \
+         depend on q1), with the curves where det J_e = 0 and the kinematic singularities; where \
+         a branch crosses a det J_e = 0 curve, a trajectory on that branch is stopped. The left \
+         panel counts the solutions of G = 0 on each fibre of the workspace: where two of them \
+         merge, det J_e = 0.",
+    );
     // A coarser grid than `kinsym map`'s default keeps the report fast (the map is a picture).
     let map_options = crate::map::MapOptions { resolution: 100, ..Default::default() };
     let torus =
@@ -494,22 +513,50 @@ fn section_functional(
     let agrees = simplify::equivalent(graph, det, scaled).map_err(step(name))?;
     let mut sec = Section::new("§3: the functional constraint q2 + q3 = C");
     sec.para(
-        "Imposing q2 + q3 = C resolves the redundancy too: J is extended by the gradient of the          relation instead of ∂G/∂q. Its determinant, on the constraint q3 = C − q2, locates the          intrinsic singularities of the constrained mechanism:",
+        "Imposing q2 + q3 = C resolves the redundancy too: J is extended by the gradient of the relation instead of ∂G/∂q. Its determinant, on the constraint q3 = C − q2, locates the intrinsic singularities of the constrained mechanism:",
     );
     sec.code(format!("det [J; ∂(q2+q3)/∂q] at q3 = C − q2:  {shown}"));
     sec.math(format!("\\det J_h = {latex}"));
     let verdict = if agrees { "agrees" } else { "does NOT agree" };
+    // The same pole machinery as Example 5.1: half-angle form, lowest terms, factors over Q.
+    let mut angles = model.joints.clone();
+    angles.push(graph.find_symbol("C").unwrap_or(model.joints[0]));
+    let factors = crate::poles::factor_trig(graph, det, &angles, crate::poles::DEFAULT_TERM_LIMIT)
+        .map_err(step(name))?;
+    let rows: Vec<Vec<String>> = factors
+        .factors
+        .iter()
+        .map(|(info, k)| {
+            let zeros = if info.factor.is_parameter_only(&factors.vars) {
+                "a link length: never zero for a real arm".to_owned()
+            } else {
+                "the intrinsic singularities".to_owned()
+            };
+            vec![format!("{}", info.trig), info.halfangle.clone(), k.to_string(), zeros]
+        })
+        .collect();
+    let n_factors = rows.len();
     sec.para(format!(
-        "The paper says the constrained Jacobian loses rank where r1 sin θ2 + r3 sin(θ2 − C) = 0;          kinsym's determinant is r2 times that expression ({verdict}, canonical comparison), so          the singular set is the same, and it is met for every C (for instance θ2 = 0 when C = 0):          unavoidable singularities that the extended Jacobian does not introduce."
+        "The pole machinery of Example 5.1 (t = tan(θ/2) for θ2 and C, lowest terms, exact \
+         factorisation over Q) splits det J_h into {n_factors} irreducible factors:"
     ));
-    findings.push(format!("§3: det of the functional-constraint Jacobian {verdict} with r2·(r1 sin q2 + r3 sin(q2 − C))"));
+    sec.table(&["factor", "half-angle form", "multiplicity", "zeros"], rows);
+    sec.para(format!(
+        "The paper says the constrained Jacobian loses rank where r1 sin θ2 + r3 sin(θ2 − C) = 0; \
+         kinsym's determinant is r2 times that expression ({verdict}, canonical comparison), so \
+         the singular set is the same, and it is met for every C (for instance θ2 = 0 when C = 0): \
+         unavoidable singularities that the extended Jacobian does not introduce."
+    ));
+    findings.push(format!("§3: det of the functional-constraint Jacobian {verdict} with r2·(r1 sin q2 + r3 sin(q2 − C)); {n_factors} irreducible factors"));
     Ok(sec)
 }
 
 /// §7: speed, measured on the spot with a short timing loop (indicative; the criterion benches
-/// in BENCHMARKS.md are the reference, and they time the compiled generated code).
+/// in BENCHMARKS.md are the reference). The generated kernel is the real compiled code: the
+/// emitter's output for this robot, checked in as `kernel.rs`.
 fn section_speed(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Section, ReportError> {
     use crate::solve::{Law, LawSettings, Laws};
+    use std::hint::black_box;
     let name = "speed";
     let d = planar3r(graph, "planar3r", "sin_sq(2,3)")?;
     let kernels = crate::emit::Kernels::new(graph, &d).map_err(step(name))?;
@@ -524,54 +571,100 @@ fn section_speed(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 5.0 - 2.5
     };
     let numeric = laws.build(Law::ExtendedJacobianNumeric, &settings).map_err(step(name))?;
+    // Random configurations where the numeric law succeeds, i.e. away from singularities.
+    let tape = laws.build(Law::ExtendedJacobian, &settings).map_err(step(name))?;
+    let (mut gap_numeric, mut gap_tape): (f64, f64) = (0.0, 0.0);
+    let gap = |fast: &[f64; 3], reference: &nalgebra::DVector<f64>| {
+        let scale = reference.amax().max(1.0);
+        fast.iter().zip(reference.iter()).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs() / scale))
+    };
     while ring.len() < 64 {
-        let q = nalgebra::DVector::from_fn(3, |_, _| next());
-        let x = nalgebra::DVector::from_fn(2, |_, _| next() / 5.0);
-        if numeric.qdot(&q, &x).is_ok() {
-            ring.push((q, x));
+        let q = [next(), next(), next()];
+        let x = [next() / 5.0, next() / 5.0];
+        let (qv, xv) =
+            (nalgebra::DVector::from_row_slice(&q), nalgebra::DVector::from_row_slice(&x));
+        if let (Ok(by_numeric), Ok(by_tape)) = (numeric.qdot(&qv, &xv), tape.qdot(&qv, &xv)) {
+            let (fast, _) = kernel::qdot(&q, &x);
+            gap_numeric = gap_numeric.max(gap(&fast, &by_numeric));
+            gap_tape = gap_tape.max(gap(&fast, &by_tape));
+            ring.push((q, x, qv, xv));
         }
     }
+    // Best of five rounds of CALLS calls: the least disturbed by other work on the machine.
     const CALLS: usize = 20_000;
-    let time = |f: &mut dyn FnMut(&nalgebra::DVector<f64>, &nalgebra::DVector<f64>) -> f64| {
-        let start = std::time::Instant::now();
-        let mut sink = 0.0;
-        for k in 0..CALLS {
-            let (q, x) = &ring[k % ring.len()];
-            sink += f(q, x);
+    let time = |f: &mut dyn FnMut(usize) -> f64| {
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let start = std::time::Instant::now();
+            let mut sink = 0.0;
+            for k in 0..CALLS {
+                sink += f(black_box(k % ring.len()));
+            }
+            black_box(sink);
+            best = best.min(start.elapsed().as_secs_f64() / CALLS as f64);
         }
-        (start.elapsed().as_secs_f64() / CALLS as f64, sink)
+        best
     };
+    let t_kernel = time(&mut |k| {
+        let (q, x, _, _) = &ring[k];
+        kernel::qdot(black_box(q), black_box(x)).0[0]
+    });
     let program = &kernels.qdot;
-    let (t_program, _) = time(&mut |q, x| program.run(&[q.as_slice(), x.as_slice()])[0]);
-    let mut rows = Vec::new();
-    let mut entry =
-        |label: &str, t: f64| rows.push(vec![label.to_owned(), format!("{:.3} µs", t * 1e6)]);
-    entry("generated program, run by kinsym's program interpreter", t_program);
-    let mut times = vec![("interpreted", t_program)];
+    let t_program = time(&mut |k| {
+        let (_, _, q, x) = &ring[k];
+        program.run(&[q.as_slice(), x.as_slice()])[0]
+    });
+    let mut times = vec![
+        ("generated kernel, compiled (kinsym emit)".to_owned(), t_kernel),
+        ("the same generated program, interpreted".to_owned(), t_program),
+    ];
     for (label, law) in [
         ("extended Jacobian on the symbolic tape (interpreter)", Law::ExtendedJacobian),
         ("ExtendedJacobianNumeric (finite differences)", Law::ExtendedJacobianNumeric),
         ("PseudoInverse (SVD)", Law::PseudoInverse),
+        ("DampedLeastSquares", Law::Dls),
     ] {
         let solver = laws.build(law, &settings).map_err(step(name))?;
-        let (t, _) = time(&mut |q, x| solver.qdot(q, x).map_or(0.0, |v| v[0]));
-        entry(label, t);
-        times.push((label, t));
+        let t = time(&mut |k| {
+            let (_, _, q, x) = &ring[k];
+            solver.qdot(q, x).map_or(0.0, |v| v[0])
+        });
+        times.push((label.to_owned(), t));
     }
+    let rows = times
+        .iter()
+        .map(|(label, t)| {
+            let shown = if *t < 1e-6 {
+                format!("{:.1} ns", t * 1e9)
+            } else {
+                format!("{:.2} µs", t * 1e6)
+            };
+            vec![label.clone(), shown, format!("{:.1}×", t / t_kernel)]
+        })
+        .collect();
+    let ratio = |prefix: &str| {
+        times.iter().find(|(l, _)| l.starts_with(prefix)).map_or(f64::NAN, |t| t.1 / t_kernel)
+    };
+    let (vs_numeric, vs_svd) = (ratio("ExtendedJacobianNumeric"), ratio("PseudoInverse"));
     let mut sec = Section::new("Speed: generated against numeric solvers (indicative)");
     sec.para(format!(
-        "A short timing loop run by this command ({CALLS} calls each on 64 random configurations,          one core): indicative only. The report cannot link the compiled solvers of `generated/`,          so the generated kernel appears here as its instruction list interpreted by kinsym          ({}); the compiled kernel measured by criterion runs in about 35 ns, 430× faster than          ExtendedJacobianNumeric and 36× faster than the SVD pseudoinverse (BENCHMARKS.md,          `cargo bench --bench solvers`).",
+        "A short timing loop run by this command: the best of five rounds of {CALLS} calls on 64 \
+         random non-singular configurations, one core, so indicative only; the criterion benches \
+         (`cargo bench --bench solvers`, BENCHMARKS.md) are the reference. The compiled kernel is \
+         the emitter's output for this robot and objective ({}), built into the kinsym binary; on \
+         the same inputs it agrees with the symbolic derivation evaluated on kinsym's tape to \
+         {gap_tape:.1e} and with ExtendedJacobianNumeric to {gap_numeric:.1e} (relative to the \
+         largest joint speed; the numeric law differentiates G by central differences).",
         kernels.qdot_op_count()
     ));
-    sec.table(&["solver (planar 3R, sin_sq(2,3))", "time per q̇"], rows);
-    let numeric_t = times
-        .iter()
-        .find(|(l, _)| l.starts_with("ExtendedJacobianNumeric"))
-        .map_or(f64::NAN, |t| t.1);
+    sec.table(&["solver (planar 3R, sin_sq(2,3))", "time per q̇", "÷ generated"], rows);
+    sec.para(format!(
+        "Here the generated kernel was {vs_numeric:.0}× faster than the numeric extended Jacobian \
+         and {vs_svd:.0}× faster than the SVD pseudoinverse (issue goals: 20× and 5×)."
+    ));
     findings.push(format!(
-        "speed (indicative): interpreted generated program {:.2} µs, numeric extended Jacobian {:.2} µs per q̇",
-        t_program * 1e6,
-        numeric_t * 1e6
+        "speed (indicative): compiled generated q̇ {:.1} ns, {vs_numeric:.0}× faster than the numeric extended Jacobian, {vs_svd:.0}× than the SVD pseudoinverse",
+        t_kernel * 1e9,
     ));
     Ok(sec)
 }
@@ -624,4 +717,32 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     summary.html = html;
     summary.findings = findings;
     Ok(summary)
+}
+
+/// What `kernel.rs` claims to be generated from (its first line).
+#[cfg(test)]
+const KERNEL_SOURCE: &str = "robot planar3r, objective sin_sq(2,3) (kinsym paper's speed section)";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The checked-in kernel is what the emitter produces today; `KINSYM_BLESS=1 cargo test -p
+    /// kinsym --lib checked_in_kernel` rewrites it after a deliberate change.
+    #[test]
+    fn checked_in_kernel_is_current() {
+        let mut graph = Graph::new();
+        let d = planar3r(&mut graph, "planar3r", "sin_sq(2,3)").unwrap();
+        let (source, _) =
+            crate::emit::emit_rust(&mut graph, &d, "planar3r_sin_sq", KERNEL_SOURCE).unwrap();
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/src/report/kernel.rs");
+        if std::env::var_os("KINSYM_BLESS").is_some() {
+            std::fs::write(path, &source).unwrap();
+        }
+        let checked_in = std::fs::read_to_string(path).unwrap();
+        assert!(
+            checked_in == source,
+            "src/report/kernel.rs is stale: rerun with KINSYM_BLESS=1 to regenerate it"
+        );
+    }
 }
