@@ -111,6 +111,11 @@ equivalence!(planar3r_manipulability_matches_the_interpreter, planar3r_manipulab
 equivalence!(planar4r_sin_sq_matches_the_interpreter, planar4r_sin_sq, 4, 2);
 equivalence!(wrist4_manipulability_matches_the_interpreter, wrist4_manipulability, 4, 3);
 equivalence!(iiwa7_joint_centering_matches_the_interpreter, iiwa7_joint_centering, 7, 6);
+// The scaling series of the benches: redundancy 3 to 6.
+equivalence!(planar5r_sin_sq_matches_the_interpreter, planar5r_sin_sq, 5, 2);
+equivalence!(planar6r_sin_sq_matches_the_interpreter, planar6r_sin_sq, 6, 2);
+equivalence!(planar7r_sin_sq_matches_the_interpreter, planar7r_sin_sq, 7, 2);
+equivalence!(planar8r_sin_sq_matches_the_interpreter, planar8r_sin_sq, 8, 2);
 
 #[test]
 fn safe_wrapper_rejects_singularities_and_non_finite_input() {
@@ -173,12 +178,16 @@ fn emitted(name: &str) -> String {
     emit::emit_rust(&mut g, &d, &s.name, &format!("robots/{name}.toml")).unwrap().0
 }
 
-const SOLVERS: [&str; 5] = [
+const SOLVERS: [&str; 9] = [
     "planar3r_sin_sq",
     "planar3r_manipulability",
     "planar4r_sin_sq",
     "wrist4_manipulability",
     "iiwa7_joint_centering",
+    "planar5r_sin_sq",
+    "planar6r_sin_sq",
+    "planar7r_sin_sq",
+    "planar8r_sin_sq",
 ];
 
 #[test]

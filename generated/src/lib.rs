@@ -39,3 +39,19 @@ solver! {
     /// Planar 4R (r = 2) with g = sin²q2 + sin²q3 + sin²q4.
     planar4r_sin_sq
 }
+solver! {
+    /// Planar 5R (r = 3) with g = Σ sin²qᵢ, i = 2…5: the scaling series of the benches.
+    planar5r_sin_sq
+}
+solver! {
+    /// Planar 6R (r = 4) with g = Σ sin²qᵢ, i = 2…6: the scaling series of the benches.
+    planar6r_sin_sq
+}
+solver! {
+    /// Planar 7R (r = 5) with g = Σ sin²qᵢ, i = 2…7: the scaling series of the benches.
+    planar7r_sin_sq
+}
+solver! {
+    /// Planar 8R (r = 6) with g = Σ sin²qᵢ, i = 2…8: the scaling series of the benches.
+    planar8r_sin_sq
+}

@@ -135,8 +135,6 @@ pub struct Derivation {
     pub null_space: NullSpace,
     /// det JJᵀ by Cauchy–Binet (Σ of squared maximal minors): zero at kinematic singularities.
     pub det_jjt: ExprId,
-    /// det JJᵀ with each minor in display form (|n_J|² as a sum of squares for r = 1).
-    pub det_jjt_display: ExprId,
     /// G, ∂G/∂q, J_e and det J_e.
     pub extension: Extension,
 }
@@ -178,7 +176,6 @@ impl Derivation {
         let constraint: Vec<ExprId> =
             null_space.columns().iter().map(|z| matrix::dot(graph, &grad_g, z)).collect();
         let det_jjt = objective::manipulability2(graph, &model, &mut minors, false);
-        let det_jjt_display = objective::manipulability2(graph, &model, &mut minors, true);
         let extension = Extension::new(graph, &model, constraint);
         Ok(Derivation {
             model,
@@ -188,9 +185,16 @@ impl Derivation {
             grad_g,
             null_space,
             det_jjt,
-            det_jjt_display,
             extension,
         })
+    }
+
+    /// det JJᵀ with each maximal minor in display form (|n_J|² as a sum of squares for r = 1),
+    /// for printing. Built on demand: bringing large minors to display form costs far more than
+    /// the rest of the derivation (seconds for a planar 7R), and code generation never needs it.
+    pub fn det_jjt_display(&self, graph: &mut Graph) -> ExprId {
+        let mut minors = Minors::new(self.model.jacobian.clone());
+        objective::manipulability2(graph, &self.model, &mut minors, true)
     }
 
     /// The degree of redundancy r.

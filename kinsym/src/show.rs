@@ -176,7 +176,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
     let jjt_row = Row {
         name: "det JJᵀ".into(),
         latex_name: "\\det JJ^T".into(),
-        value: Shown::Closed(d.det_jjt_display),
+        value: Shown::Closed(d.det_jjt_display(graph)),
     };
     out.push(Section {
         title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities",

@@ -2,7 +2,7 @@
 //!
 //! [`Kernels`] lowers the quantities a solver needs to straight-line programs
 //! ([`crate::cse`]): J, g, G, J_e, det J_e, and q̇ = J_e⁻¹[ẋ; 0] — by Cramer's rule (the
-//! cofactors of J_e's task rows) or by the generalised-inverse form (5.2)–(5.3), with ∂G/∂q
+//! cofactors of J_e's task rows) or, for r = 1, by the generalised-inverse form (5.2)–(5.3), with ∂G/∂q
 //! taken forward, by a reverse sweep, or by a second sweep through the shared adjoints of ∇g —
 //! so that the hot function is a fixed sequence of arithmetic with one `sin_cos` per joint.
 //! Every combination, and for J the raw DAG against the display form (angle sums contracted,
@@ -340,8 +340,15 @@ impl Kernels {
                 .into_iter()
                 .map(|num| graph.mul(&[num, det_inv]))
                 .collect();
-            let geninv = generalized_inverse_qdot(graph, &jac, &z, &dg, &xd_exprs);
-            for mut outputs in [cramer, geninv] {
+            // The generalised-inverse form only for r = 1: for r > 1 it divides by det(∂G·Z),
+            // which also vanishes where the minor basis Z degenerates (the leading m×m minor
+            // of J is zero) although J_e is regular there; near that set it loses digits that
+            // Cramer on J_e keeps (1e-7 against 1e-13 at cond(J_e) ≈ 50, planar 6R).
+            let mut candidates = vec![cramer];
+            if z.len() == 1 {
+                candidates.push(generalized_inverse_qdot(graph, &jac, &z, &dg, &xd_exprs));
+            }
+            for mut outputs in candidates {
                 outputs.push(det);
                 outputs.push(bound);
                 let p = cse::lower_with_lets(graph, vec![q.clone(), xd.clone()], &lets, &outputs)?;

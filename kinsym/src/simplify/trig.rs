@@ -94,10 +94,22 @@ fn contract(graph: &Graph, terms: &mut Vec<Term>) {
     if terms.len() > MAX_TERMS {
         return;
     }
+    // Two terms can merge only if they agree on the other factors, on |coefficient| and on
+    // the number of sines and cosines: compare a hash of those first (the same pairs are tried
+    // in the same order as without it, so the result is unchanged; only the rejects are cheap).
+    let key = |t: &Term| {
+        use std::hash::{Hash, Hasher};
+        let mut h = rustc_hash::FxHasher::default();
+        t.plain.hash(&mut h);
+        t.coef.abs().hash(&mut h);
+        t.trig.len().hash(&mut h);
+        h.finish()
+    };
+    let mut keys: Vec<u64> = terms.iter().map(key).collect();
     'rounds: loop {
         for i in 0..terms.len() {
             for j in 0..terms.len() {
-                if i == j {
+                if i == j || keys[i] != keys[j] {
                     continue;
                 }
                 if let Some(merged) = merge(graph, &terms[i], &terms[j]) {
@@ -105,6 +117,7 @@ fn contract(graph: &Graph, terms: &mut Vec<Term>) {
                     terms.remove(hi);
                     terms[lo] = merged;
                     combine_like_terms(terms);
+                    keys = terms.iter().map(key).collect();
                     continue 'rounds;
                 }
             }
@@ -142,23 +155,49 @@ fn difference(a: &[Trig], b: &[Trig]) -> Vec<Trig> {
     out
 }
 
+/// The elements of `a` not matched in `b` (sorted multisets), when there are exactly two: the
+/// test at the heart of [`merge`], without allocating, and stopping at the third.
+fn unmatched_pair<'a>(a: &'a [Trig], b: &[Trig]) -> Option<[&'a Trig; 2]> {
+    let mut found: [Option<&Trig>; 2] = [None, None];
+    let mut count = 0;
+    let mut j = 0;
+    for x in a {
+        while j < b.len() && b[j] < *x {
+            j += 1;
+        }
+        if j < b.len() && b[j] == *x {
+            j += 1;
+        } else {
+            if count == 2 {
+                return None;
+            }
+            found[count] = Some(x);
+            count += 1;
+        }
+    }
+    match found {
+        [Some(x), Some(y)] => Some([x, y]),
+        _ => None,
+    }
+}
+
 /// `t + u` as one term when they form an addition formula.
 fn merge(graph: &Graph, t: &Term, u: &Term) -> Option<Term> {
     if t.plain != u.plain || t.coef.abs() != u.coef.abs() {
         return None;
     }
     let same_sign = t.coef == u.coef;
-    let (dt, du) = (difference(&t.trig, &u.trig), difference(&u.trig, &t.trig));
-    if dt.len() != 2 || du.len() != 2 {
+    let (Some(dt), Some(du)) = (unmatched_pair(&t.trig, &u.trig), unmatched_pair(&u.trig, &t.trig))
+    else {
         return None;
-    }
-    let has = |list: &[Trig], angle: &Angle, is_sin: bool| {
+    };
+    let has = |list: &[&Trig], angle: &Angle, is_sin: bool| {
         list.iter().any(|x| x.is_sin == is_sin && x.angle == *angle)
     };
     let new = match (dt[0].is_sin, dt[1].is_sin) {
         // t ∋ sin A cos B, u ∋ cos A sin B: sin(A ± B).
         (true, false) | (false, true) => {
-            let (sin_a, cos_b) = if dt[0].is_sin { (&dt[0], &dt[1]) } else { (&dt[1], &dt[0]) };
+            let (sin_a, cos_b) = if dt[0].is_sin { (dt[0], dt[1]) } else { (dt[1], dt[0]) };
             let (a, b) = (&sin_a.angle, &cos_b.angle);
             if !has(&du, a, false) || !has(&du, b, true) {
                 return None;
@@ -182,7 +221,7 @@ fn merge(graph: &Graph, t: &Term, u: &Term) -> Option<Term> {
         }
         (true, true) => return None,
     };
-    let mut trig = difference(&t.trig, &dt);
+    let mut trig = difference(&t.trig, &[dt[0].clone(), dt[1].clone()]);
     let mut coef = t.coef.clone();
     let new = normalise(graph, new, &mut coef);
     if let Some(new) = new {
