@@ -68,6 +68,10 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Same scale on both axes.
     pub equal_aspect: bool,
+    /// A logarithmic y axis (points with y ≤ 0 are skipped).
+    pub log_y: bool,
+    /// The legend in the upper left corner instead of the upper right (for rising data).
+    pub legend_left: bool,
 }
 
 impl Chart {
@@ -79,6 +83,8 @@ impl Chart {
             y_label: y_label.to_owned(),
             series: Vec::new(),
             equal_aspect: false,
+            log_y: false,
+            legend_left: false,
         }
     }
 
@@ -86,6 +92,20 @@ impl Chart {
     #[must_use]
     pub fn with_series(mut self, series: Series) -> Chart {
         self.series.push(series);
+        self
+    }
+
+    /// Draws the y axis logarithmically: for quantities that grow by factors (times, counts).
+    #[must_use]
+    pub fn with_log_y(mut self) -> Chart {
+        self.log_y = true;
+        self
+    }
+
+    /// Puts the legend in the upper left corner, clear of data that rises to the right.
+    #[must_use]
+    pub fn with_legend_left(mut self) -> Chart {
+        self.legend_left = true;
         self
     }
 
@@ -157,8 +177,12 @@ fn ranges(chart: &Chart, width: u32, height: u32) -> ((f64, f64), (f64, f64)) {
     };
     let (mut xr, mut yr) = (pad(x0, x1), pad(y0, y1));
     if !chart.equal_aspect && chart.series.iter().any(|s| !s.label.is_empty()) {
-        // Room on the right for the legend.
-        xr.1 += 0.15 * (xr.1 - xr.0);
+        // Room for the legend on its side.
+        if chart.legend_left {
+            xr.0 -= 0.15 * (xr.1 - xr.0);
+        } else {
+            xr.1 += 0.15 * (xr.1 - xr.0);
+        }
     }
     if chart.equal_aspect {
         // Plot area ≈ the panel minus the label areas.
@@ -201,7 +225,35 @@ fn draw_chart(
     area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
     panel: (u32, u32),
 ) -> Result<(), PlotError> {
+    // A log axis is a linear axis in log₁₀ y, labelled with the values themselves.
+    let logged;
+    let chart = if chart.log_y {
+        let mut c = chart.clone();
+        for s in &mut c.series {
+            s.points = s
+                .points
+                .iter()
+                .map(|&(x, y)| (x, if y > 0.0 { y.log10() } else { f64::NAN }))
+                .collect();
+        }
+        logged = c;
+        &logged
+    } else {
+        chart
+    };
     let ((x0, x1), (y0, y1)) = ranges(chart, panel.0, panel.1);
+    // Only the decades are labelled: the mesh's ticks fall at arbitrary logarithms.
+    let log_label = |v: &f64| {
+        if (v - v.round()).abs() > 1e-9 {
+            return String::new();
+        }
+        let value = 10f64.powi(v.round() as i32);
+        if (1e-2..1e4).contains(&value) {
+            format!("{value}")
+        } else {
+            format!("{value:.0e}")
+        }
+    };
     let mut ctx = ChartBuilder::on(area)
         .caption(&chart.title, ("sans-serif", 15))
         .margin(8)
@@ -209,12 +261,14 @@ fn draw_chart(
         .y_label_area_size(50)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(draw_error)?;
-    ctx.configure_mesh()
-        .x_desc(chart.x_label.as_str())
+    let mut mesh = ctx.configure_mesh();
+    mesh.x_desc(chart.x_label.as_str())
         .y_desc(chart.y_label.as_str())
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(draw_error)?;
+        .light_line_style(RGBColor(235, 235, 235));
+    if chart.log_y {
+        mesh.y_label_formatter(&log_label);
+    }
+    mesh.draw().map_err(draw_error)?;
     let mut labelled = false;
     for (i, series) in chart.series.iter().enumerate() {
         let (r, g, b) = series.color.unwrap_or_else(|| palette(i));
@@ -246,7 +300,11 @@ fn draw_chart(
         ctx.configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if chart.legend_left {
+                SeriesLabelPosition::UpperLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .draw()
             .map_err(draw_error)?;
     }
@@ -272,6 +330,21 @@ mod tests {
         assert!(svg.starts_with("<svg") && svg.contains("joint angles") && svg.contains("q2"));
         assert!(svg.contains("width=\"800\""));
         assert_eq!(render(&[], 1, (10, 10)), Err(PlotError::Empty));
+    }
+
+    #[test]
+    fn log_axis_labels_the_values() {
+        let chart = Chart::new("growth", "n", "time (ns)")
+            .with_series(Series::line(
+                "t",
+                vec![(5.0, 10.0), (6.0, 100.0), (7.0, 1000.0), (8.0, 0.0)],
+            ))
+            .with_log_y();
+        let svg = render(&[chart], 1, (400, 300)).unwrap();
+        // Decades are labelled with values (100, 1000), not with their logarithms (2, 3).
+        let labels: Vec<&str> = svg.lines().map(str::trim).collect();
+        assert!(labels.contains(&"100") && labels.contains(&"1000"), "{svg}");
+        assert!(!labels.contains(&"2.0") && !labels.contains(&"3.0"), "{svg}");
     }
 
     #[test]
