@@ -177,16 +177,7 @@ impl Derivation {
             null_space.columns().iter().map(|z| matrix::dot(graph, &grad_g, z)).collect();
         let det_jjt = objective::manipulability2(graph, &model, &mut minors, false);
         let extension = Extension::new(graph, &model, constraint);
-        Ok(Derivation {
-            model,
-            objective,
-            g,
-            g_display,
-            grad_g,
-            null_space,
-            det_jjt,
-            extension,
-        })
+        Ok(Derivation { model, objective, g, g_display, grad_g, null_space, det_jjt, extension })
     }
 
     /// det JJᵀ with each maximal minor in display form (|n_J|² as a sum of squares for r = 1),
