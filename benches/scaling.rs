@@ -41,6 +41,9 @@ impl Rng {
     }
 }
 
+/// Measured (n, value) points.
+type Points = Vec<(f64, f64)>;
+
 /// A generated `qdot` kernel: (q, ẋ) → (q̇, det J_e).
 type Kernel<const N: usize> = fn(&[f64; N], &[f64; 2]) -> ([f64; N], f64);
 /// Its `qdot_with_bound`, for the relative determinant.
@@ -161,7 +164,7 @@ fn report() {
             (n, format!("{count}"), count.arithmetic())
         })
         .collect();
-    let mut series: Vec<(&str, &str, Vec<(f64, f64)>)> = vec![
+    let mut series: Vec<(&str, &str, Points)> = vec![
         ("derivation", "derivation (Derivation::new)", Vec::new()),
         ("codegen", "code generation (derive + emit_rust)", Vec::new()),
         ("qdot", "generated q̇ (compiled)", Vec::new()),
@@ -185,7 +188,7 @@ fn report() {
     for (n, count, _) in &ops {
         println!("n = {n}: q̇ = {count}");
     }
-    let op_points: Vec<(f64, f64)> = ops.iter().map(|(n, _, a)| (*n as f64, *a as f64)).collect();
+    let op_points: Points = ops.iter().map(|(n, _, a)| (*n as f64, *a as f64)).collect();
     let (k, b) = fits(&op_points);
     println!("\nfits over n = 3…8 (least squares on logarithms):");
     println!("  q̇ ops: t ∝ n^{k:.2}, or ∝ {b:.2}ⁿ");
@@ -196,7 +199,7 @@ fn report() {
         }
     }
     use kinsym::plot::{palette, Chart, Series, Style};
-    let panel = |title: &str, y: &str, lines: &[(&str, &Vec<(f64, f64)>, usize)]| {
+    let panel = |title: &str, y: &str, lines: &[(&str, &Points, usize)]| {
         lines.iter().fold(
             Chart::new(title, "joints n", y).with_log_y().with_legend_left(),
             |c, l| {
