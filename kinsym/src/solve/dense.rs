@@ -37,13 +37,18 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
     let lu = je.clone().full_piv_lu();
     let det = lu.determinant();
-    let scale = je.norm().max(f64::MIN_POSITIVE);
-    if det.abs() <= SINGULAR_RELATIVE * scale.powi(n as i32) || !det.is_finite() {
+    // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
+    // their own units and scales, and a well-conditioned J_e with rows of very different
+    // sizes is not singular.
+    if super::hadamard_ratio(det, je) <= SINGULAR_RELATIVE {
         return Err(SolveError::Algorithmic { det });
     }
-    lu.solve(&rhs)
-        .filter(|v| v.iter().all(|x| x.is_finite()))
-        .ok_or(SolveError::Algorithmic { det })
+    let qdot = lu.solve(&rhs).ok_or(SolveError::Algorithmic { det })?;
+    if qdot.iter().all(|x| x.is_finite()) {
+        Ok(qdot)
+    } else {
+        Err(SolveError::NonFiniteResult("q̇"))
+    }
 }
 
 /// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (m < n).
@@ -92,8 +97,11 @@ pub fn generalized_inverse_qdot(
     let y = &j_pinv * DVector::from_column_slice(xdot);
     let dgz = dg * z; // r×r; for r = 1 this is ∂G·n_J, the denominator of (5.3)
     let det = dgz.determinant();
-    let scale = (dg.norm() * z.norm()).max(f64::MIN_POSITIVE);
-    if det.abs() <= SINGULAR_RELATIVE * scale.powi(z.ncols() as i32) || !det.is_finite() {
+    // |det(∂G·Z)| ≤ Π‖∂Gₖ‖·Π‖zₖ‖ (Cauchy–Binet and Hadamard): the scale of each factor's rows
+    // and columns, whatever their units.
+    let bound: f64 = dg.row_iter().map(|r| r.norm()).product::<f64>()
+        * z.column_iter().map(|c| c.norm()).product::<f64>();
+    if det.abs() <= SINGULAR_RELATIVE * bound {
         return Err(SolveError::Algorithmic { det });
     }
     let inv = dgz.try_inverse().ok_or(SolveError::Algorithmic { det })?;
@@ -102,7 +110,7 @@ pub fn generalized_inverse_qdot(
     if qdot.iter().all(|x| x.is_finite()) {
         Ok(qdot)
     } else {
-        Err(SolveError::Algorithmic { det })
+        Err(SolveError::NonFiniteResult("q̇"))
     }
 }
 
@@ -130,6 +138,33 @@ mod tests {
         let jx = &j * &a;
         assert!((jx[0] - 0.4).abs() < 1e-12 && (jx[1] + 0.2).abs() < 1e-12);
         assert!((dg * &a)[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn rows_of_different_scales_are_not_a_singularity() {
+        // Found by the cross-layer property test: a 6-joint arm whose ∂G/∂q rows are ~1e6
+        // times J's has ‖J_e‖ⁿ far above Π‖row‖, and a test relative to ‖J_e‖ⁿ called this
+        // well-conditioned matrix singular. Scaling a row must not change the verdict.
+        let base = DMatrix::from_row_slice(3, 3, &[1.0, 0.5, -0.3, 0.2, 1.1, 0.7, 0.3, -0.8, 0.25]);
+        let xdot = [0.4, -0.2];
+        let expected = extended_jacobian_qdot(&base, &xdot).unwrap();
+        for scale in [1e-6, 1e6, 1e12] {
+            let mut je = base.clone();
+            je.row_mut(2).scale_mut(scale);
+            let qdot = extended_jacobian_qdot(&je, &xdot).unwrap();
+            assert!((&qdot - &expected).norm() < 1e-12, "{scale:e}");
+        }
+        let j = base.rows(0, 2).into_owned();
+        let r0 = j.row(0).transpose();
+        let r1 = j.row(1).transpose();
+        let n = nalgebra::Vector3::new(r0[0], r0[1], r0[2])
+            .cross(&nalgebra::Vector3::new(r1[0], r1[1], r1[2]));
+        let z = DMatrix::from_column_slice(3, 1, n.as_slice());
+        for scale in [1e-6, 1e6] {
+            let dg = base.rows(2, 1) * scale;
+            let qdot = generalized_inverse_qdot(&j, &(&z * 1e-3), &dg, &xdot).unwrap();
+            assert!((&qdot - &expected).norm() < 1e-12, "{scale:e}");
+        }
     }
 
     #[test]

@@ -7,7 +7,7 @@
 use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
 
 use super::linalg::SvdAlloc;
-use super::pinv::{apply, check_inputs, sigma_range, svd_of};
+use super::pinv::{apply, finite_qdot, SvdAt};
 use super::{SolveError, SolverAlloc, TaskFunction, VelocitySolver, DEFAULT_SINGULAR_RATIO};
 
 /// How much damping to apply.
@@ -96,14 +96,13 @@ where
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        check_inputs(q, xdot, self.dof(), self.task_dim())?;
-        let svd = svd_of(self.task.jacobian(q)?)?;
-        let (sigma_min, sigma_max) = sigma_range(&svd);
-        let lambda2 = self.lambda_squared(sigma_min);
-        if lambda2 == 0.0 && (sigma_max == 0.0 || sigma_min <= DEFAULT_SINGULAR_RATIO * sigma_max) {
-            return Err(SolveError::Kinematic { sigma_min });
+        let mut at = SvdAt::new(&self.task, q, xdot)?;
+        let lambda2 = self.lambda_squared(at.sigma_min);
+        if lambda2 == 0.0 {
+            // Undamped here: the pseudoinverse, singular where it is.
+            at = at.regular(DEFAULT_SINGULAR_RATIO)?;
         }
-        apply(&svd, xdot, |s| s / (s * s + lambda2))
+        finite_qdot(apply(&at.svd, xdot, |s| s / (s * s + lambda2))?)
     }
 }
 

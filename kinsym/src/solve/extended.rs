@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 
 use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place, null_basis, singular_range};
-use super::pinv::check_inputs;
+use super::pinv::{check_inputs, finite_qdot};
 use super::task::fd_step;
 use super::{
     check_finite, check_len, to_dim, ConstrainedSolver, Linearization, Model, ObjectiveFunction,
@@ -195,10 +195,10 @@ where
         }
         let je_copy = je.clone();
         let det = lu_solve_in_place(&mut je, &mut rhs);
-        if hadamard_ratio(det, &je_copy) <= self.ratio || !rhs.iter().all(|v| v.is_finite()) {
+        if hadamard_ratio(det, &je_copy) <= self.ratio {
             return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
         }
-        Ok(rhs)
+        finite_qdot(rhs)
     }
 }
 

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector};
 
 use super::extended::classify;
 use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place};
-use super::pinv::check_inputs;
+use super::pinv::{check_inputs, finite_qdot};
 use super::task::{fd_step, FD_STEP};
 use super::{
     check_finite, check_len, ConstrainedSolver, Regularity, SolveError, SolverAlloc, TaskFunction,
@@ -194,10 +194,10 @@ where
             rhs[m + k] = b;
         }
         let det = lu_solve_in_place(&mut je, &mut rhs);
-        if hadamard_ratio(det, &je_copy) <= self.ratio || !rhs.iter().all(|v| v.is_finite()) {
+        if hadamard_ratio(det, &je_copy) <= self.ratio {
             return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
         }
-        Ok(rhs)
+        finite_qdot(rhs)
     }
 }
 

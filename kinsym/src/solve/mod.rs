@@ -85,6 +85,10 @@ pub enum SolveError {
     /// An input (q, ẋ or a matrix entry) is NaN or infinite.
     #[error("non-finite input: {0}")]
     NonFinite(&'static str),
+    /// The result (q̇) is NaN or infinite although the inputs are finite and the matrices
+    /// regular: an overflow, from huge inputs, lengths or gains.
+    #[error("non-finite result: {0} overflowed")]
+    NonFiniteResult(&'static str),
     /// Matrix sizes do not match.
     #[error("dimension mismatch: {0}")]
     Dimension(String),

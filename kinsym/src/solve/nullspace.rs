@@ -5,7 +5,7 @@
 use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
 
 use super::linalg::SvdAlloc;
-use super::pinv::{apply, check_inputs, project_null, sigma_range, svd_of};
+use super::pinv::{apply, finite_qdot, project_null, SvdAt};
 use super::{
     check_finite, ObjectiveFunction, SolveError, SolverAlloc, TaskFunction, VelocitySolver,
     DEFAULT_SINGULAR_RATIO,
@@ -72,16 +72,11 @@ where
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        check_inputs(q, xdot, self.dof(), self.task_dim())?;
-        let svd = svd_of(self.task.jacobian(q)?)?;
-        let (sigma_min, sigma_max) = sigma_range(&svd);
-        if sigma_max == 0.0 || sigma_min <= self.ratio * sigma_max {
-            return Err(SolveError::Kinematic { sigma_min });
-        }
+        let at = SvdAt::new(&self.task, q, xdot)?.regular(self.ratio)?;
         let grad = self.objective.gradient(q);
         check_finite(&grad, "∇g")?;
-        let particular = apply(&svd, xdot, |s| 1.0 / s)?;
-        Ok(particular + project_null(&svd, &(grad * self.gain))?)
+        let particular = apply(&at.svd, xdot, |s| 1.0 / s)?;
+        finite_qdot(particular + project_null(&at.svd, &(grad * self.gain))?)
     }
 }
 

@@ -69,6 +69,63 @@ where
     Ok(v - v_t.tr_mul(&coefficients))
 }
 
+/// The SVD of J at q with its singular range: the step every SVD law starts with.
+pub(crate) struct SvdAt<N: Dim, M: DimMin<N>>
+where
+    DimMinimum<M, N>: DimSub<U1>,
+    DefaultAllocator: SolverAlloc<N, M> + SvdAlloc<N, M>,
+{
+    /// J = U Σ Vᵀ.
+    pub(crate) svd: SVD<f64, M, N>,
+    /// The smallest singular value of J.
+    pub(crate) sigma_min: f64,
+    /// The largest singular value of J.
+    pub(crate) sigma_max: f64,
+}
+
+impl<N: Dim, M: DimMin<N>> SvdAt<N, M>
+where
+    DimMinimum<M, N>: DimSub<U1>,
+    DefaultAllocator: SolverAlloc<N, M> + SvdAlloc<N, M>,
+{
+    /// Checks q and ẋ (sizes, finiteness) and decomposes J(q).
+    pub(crate) fn new<T>(
+        task: &T,
+        q: &OVector<f64, N>,
+        xdot: &OVector<f64, M>,
+    ) -> Result<Self, SolveError>
+    where
+        T: TaskFunction<Dof = N, Task = M>,
+    {
+        let (n, m) = task.dims();
+        check_inputs(q, xdot, n.value(), m.value())?;
+        let svd = svd_of(task.jacobian(q)?)?;
+        let (sigma_min, sigma_max) = sigma_range(&svd);
+        Ok(SvdAt { svd, sigma_min, sigma_max })
+    }
+
+    /// [`SolveError::Kinematic`] when σ_min ≤ ratio·σ_max (or J = 0).
+    pub(crate) fn regular(self, ratio: f64) -> Result<Self, SolveError> {
+        if self.sigma_max == 0.0 || self.sigma_min <= ratio * self.sigma_max {
+            return Err(SolveError::Kinematic { sigma_min: self.sigma_min });
+        }
+        Ok(self)
+    }
+}
+
+/// The law's result, or [`SolveError::NonFiniteResult`] when an entry overflowed (huge inputs
+/// or gains can overflow even where J is regular): a law never returns a non-finite q̇.
+pub(crate) fn finite_qdot<N: Dim>(qdot: OVector<f64, N>) -> Result<OVector<f64, N>, SolveError>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+{
+    if qdot.iter().all(|v| v.is_finite()) {
+        Ok(qdot)
+    } else {
+        Err(SolveError::NonFiniteResult("q̇"))
+    }
+}
+
 /// Checks q and ẋ against the task's dimensions and for finiteness.
 pub(crate) fn check_inputs<N: Dim, M: Dim>(
     q: &OVector<f64, N>,
@@ -138,13 +195,8 @@ where
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        check_inputs(q, xdot, self.dof(), self.task_dim())?;
-        let svd = svd_of(self.task.jacobian(q)?)?;
-        let (sigma_min, sigma_max) = sigma_range(&svd);
-        if sigma_max == 0.0 || sigma_min <= self.ratio * sigma_max {
-            return Err(SolveError::Kinematic { sigma_min });
-        }
-        apply(&svd, xdot, |s| 1.0 / s)
+        let at = SvdAt::new(&self.task, q, xdot)?.regular(self.ratio)?;
+        finite_qdot(apply(&at.svd, xdot, |s| 1.0 / s)?)
     }
 }
 

@@ -172,8 +172,11 @@ impl ExtendedJacobian {
         let mut rhs = DVector::from_iterator(n, xdot.iter().chain(rows).copied());
         let mut je = e.extended_jacobian.clone();
         let det = lu_solve_in_place(&mut je, &mut rhs);
-        if det == 0.0 || !rhs.iter().all(|v| v.is_finite()) {
+        if det == 0.0 {
             return Err(SolveError::Algorithmic { det: e.det_je });
+        }
+        if !rhs.iter().all(|v| v.is_finite()) {
+            return Err(SolveError::NonFiniteResult("q̇"));
         }
         Ok(to_output(q, &rhs))
     }
@@ -305,7 +308,7 @@ impl GeneralizedInverse {
         if qdot.iter().all(|v| v.is_finite()) {
             Ok(to_output(q, &qdot))
         } else {
-            Err(SolveError::Algorithmic { det: e.det_je })
+            Err(SolveError::NonFiniteResult("q̇"))
         }
     }
 }
