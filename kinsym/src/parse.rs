@@ -22,9 +22,18 @@ use crate::number::Rational;
 /// in a release build, so the limit fits a test thread's 2 MB stack.
 const MAX_DEPTH: usize = 256;
 
-/// The largest constant, in bits, that a power may fold to; `10^999999999` would otherwise
-/// exhaust memory while the graph computes it exactly.
-const MAX_CONSTANT_BITS: u64 = 1 << 20;
+/// The largest constant, in bits (numerator and denominator together), that an expression may
+/// hold: `10^999999999` would otherwise exhaust memory while the graph computes it exactly,
+/// and constants of tens of thousands of bits, which the parser once accepted, make every
+/// later pass (printing, normal forms, the derivation) take minutes. 2048 bits is twice the
+/// range of `f64` (whose largest value is below 2¹⁰²⁴), beyond any meaningful input.
+const MAX_CONSTANT_BITS: u64 = 1 << 11;
+
+/// The size of an exact constant: the bits of its numerator and denominator together (1/3
+/// and 3 both count 2; 0 and 1 count 0 or 1).
+fn rational_bits(c: &Rational) -> u64 {
+    (c.numer().bits() + c.denom().bits()).saturating_sub(2)
+}
 
 /// What an identifier stands for, as decided by the resolver of [`parse_with`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -94,6 +103,9 @@ pub enum ParseErrorKind {
     },
     /// Nesting deeper than the parser's limit.
     TooDeep,
+    /// A constant (a literal, or one that products, sums and powers fold to) of more than
+    /// [`MAX_CONSTANT_BITS`] bits.
+    ConstantTooLarge,
 }
 
 impl fmt::Display for ParseErrorKind {
@@ -120,6 +132,9 @@ impl fmt::Display for ParseErrorKind {
             ParseErrorKind::WrongArity { function, expected, found } => {
                 let s = if *expected == 1 { "" } else { "s" };
                 write!(f, "function '{function}' takes {expected} argument{s}, found {found}")
+            }
+            ParseErrorKind::ConstantTooLarge => {
+                write!(f, "constant too large (more than {MAX_CONSTANT_BITS} bits)")
             }
             ParseErrorKind::TooDeep => {
                 write!(f, "expression nested more than {MAX_DEPTH} levels deep")
@@ -439,7 +454,7 @@ impl<'t> Parser<'_, 't, '_> {
             span.end = term_span.end;
         }
         let sum = if let [only] = terms[..] { only } else { self.graph.add(&terms) };
-        Ok((sum, span))
+        self.bounded((sum, span))
     }
 
     /// `term := unary (('*' | '/') unary)*`
@@ -463,7 +478,7 @@ impl<'t> Parser<'_, 't, '_> {
             span.end = factor_span.end;
         }
         let product = if let [only] = factors[..] { only } else { self.graph.mul(&factors) };
-        Ok((product, span))
+        self.bounded((product, span))
     }
 
     /// `unary := ('-' | '+')* power`. Every recursion of the grammar passes through here, so
@@ -540,7 +555,7 @@ impl<'t> Parser<'_, 't, '_> {
             ExprError::DivisionByZero => self.graph_error(e, base_span.clone()),
             ExprError::ExponentOverflow => self.graph_error(e, exp_span.clone()),
         })?;
-        Ok((id, span))
+        self.bounded((id, span))
     }
 
     /// Whether `base^n` would fold to a constant (or coefficient) of more than
@@ -554,8 +569,7 @@ impl<'t> Parser<'_, 't, '_> {
             },
             _ => return false,
         };
-        let bits = (coefficient.numer().bits() + coefficient.denom().bits()).saturating_sub(2);
-        bits.saturating_mul(u64::from(n.unsigned_abs())) > MAX_CONSTANT_BITS
+        rational_bits(coefficient).saturating_mul(u64::from(n.unsigned_abs())) > MAX_CONSTANT_BITS
     }
 
     /// `atom := number | identifier | identifier '(' args ')' | '(' expr ')'`
@@ -591,8 +605,38 @@ impl<'t> Parser<'_, 't, '_> {
     fn number(&mut self, span: Range<usize>) -> Parsed {
         let literal = self.lexer.text.get(span.clone()).unwrap_or("");
         match Rational::parse_decimal(literal) {
+            Ok(value) if rational_bits(&value) > MAX_CONSTANT_BITS => {
+                Err(self.error(ParseErrorKind::ConstantTooLarge, span))
+            }
             Ok(value) => Ok((self.graph.constant(value), span)),
             Err(_) => Err(self.error(ParseErrorKind::BadNumber(literal.to_owned()), span)),
+        }
+    }
+
+    /// `parsed`, or [`ParseErrorKind::ConstantTooLarge`] if folding left a constant of more
+    /// than [`MAX_CONSTANT_BITS`] bits in it (checked after every sum, product and power, so
+    /// constants never grow past the limit by more than one operation).
+    fn bounded(&self, parsed: (ExprId, Range<usize>)) -> Parsed {
+        if self.constant_bits(parsed.0) > MAX_CONSTANT_BITS {
+            return Err(self.error(ParseErrorKind::ConstantTooLarge, parsed.1));
+        }
+        Ok(parsed)
+    }
+
+    /// The bits of the largest constant that folding can have just produced at `id`: the node
+    /// itself, the coefficient of a product, or the constant term and coefficients of a sum.
+    fn constant_bits(&self, id: ExprId) -> u64 {
+        let coefficient = |id: ExprId| match self.graph.node(id) {
+            Node::Const(c) => rational_bits(c),
+            Node::Mul(factors) => match factors.first().map(|&f| self.graph.node(f)) {
+                Some(Node::Const(c)) => rational_bits(c),
+                _ => 0,
+            },
+            _ => 0,
+        };
+        match self.graph.node(id) {
+            Node::Add(terms) => terms.iter().map(|&t| coefficient(t)).max().unwrap_or(0),
+            _ => coefficient(id),
         }
     }
 
