@@ -90,7 +90,15 @@ impl Chain {
     /// let model = chain.model(&mut g, Task::PlanarPosition).unwrap();
     /// assert_eq!((model.dof(), model.task_dim()), (2, 2));
     /// ```
+    ///
+    /// A length that is exactly zero is an error ([`KinematicsError::ZeroLength`]).
     pub fn planar(graph: &mut Graph, lengths: &[ExprId]) -> Result<Chain, KinematicsError> {
+        let names: Vec<String> = (1..=lengths.len()).map(|i| format!("q{i}")).collect();
+        if let Some(i) =
+            lengths.iter().position(|&l| graph.as_const(l).is_some_and(|c| c.is_zero()))
+        {
+            return Err(KinematicsError::zero_length(i, &names));
+        }
         let mut builder = ChainBuilder::default();
         let z = transform::unit(graph, 2);
         let zero = graph.int(0);

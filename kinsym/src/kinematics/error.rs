@@ -96,6 +96,15 @@ pub enum KinematicsError {
         /// The joint name.
         joint: String,
     },
+    /// A planar link of length exactly zero: two joints coincide, or the last one does not
+    /// move the tip, so the chain is not the arm it describes.
+    #[error("link {link} has zero length: {consequence}")]
+    ZeroLength {
+        /// The link (1-based), the one after joint `link`.
+        link: usize,
+        /// What it would mean, e.g. `joints 'q2' and 'q3' would coincide`.
+        consequence: String,
+    },
     /// The chain has no revolute or prismatic joint.
     #[error("the chain has no joints")]
     NoJoints,
@@ -156,6 +165,17 @@ impl fmt::Display for Context<'_> {
 }
 
 impl KinematicsError {
+    /// The error for a planar link `index` (0-based) of exact length zero, between the joints
+    /// named `names` (all of them, base first).
+    pub(crate) fn zero_length(index: usize, names: &[String]) -> Self {
+        let this = names.get(index).map_or("?", String::as_str);
+        let consequence = match names.get(index + 1) {
+            Some(next) => format!("joints '{this}' and '{next}' would coincide"),
+            None => format!("joint '{this}' would not move the tip"),
+        };
+        KinematicsError::ZeroLength { link: index + 1, consequence }
+    }
+
     /// A spec error at byte offset `at` of `text`, located as line and column.
     pub(crate) fn spec(file: &str, text: &str, at: usize, message: impl Into<String>) -> Self {
         let (line, column) = line_column(text, at);

@@ -68,6 +68,9 @@ pub(crate) fn parse_parameter(graph: &mut Graph, text: &str) -> Result<ExprId, P
     parse::parse_with(graph, text, &mut |_, name| {
         if is_joint_angle(name) {
             Resolution::Reject(format!("joint angle '{name}' cannot appear in a robot parameter"))
+        } else if ["nan", "inf", "infinity"].contains(&name.to_ascii_lowercase().as_str()) {
+            // Not a parameter symbol that happens to be called `nan`: a non-finite number.
+            Resolution::Reject(format!("a robot parameter must be finite, found '{name}'"))
         } else {
             Resolution::Symbol
         }

@@ -224,9 +224,14 @@ impl Source<'_> {
         let zero = graph.int(0);
         let mut builder = ChainBuilder::default();
         let mut seen = Vec::new();
-        for (i, joint) in self.joints(&spec)?.iter().enumerate() {
+        let joints = self.joints(&spec)?;
+        let mut zero_length = None;
+        for (i, joint) in joints.iter().enumerate() {
             let joint = joint.get_ref();
             let length = self.param(graph, "length", &joint.length)?;
+            if zero_length.is_none() && graph.as_const(length).is_some_and(|c| c.is_zero()) {
+                zero_length = Some((i, joint.length.span().start));
+            }
             builder.joint(Joint {
                 name: self.name(&joint.name, i, &mut seen)?,
                 kind: JointKind::Revolute,
@@ -236,6 +241,10 @@ impl Source<'_> {
             });
             let link = Transform::translation(graph, [length, zero, zero]);
             builder.fixed(graph, link);
+        }
+        if let Some((i, at)) = zero_length {
+            // Named once every joint's name is known, so the message can name the next one.
+            return Err(self.error(at, KinematicsError::zero_length(i, &seen).to_string()));
         }
         let name = spec.name.as_deref().unwrap_or(name);
         let task = self.task(&spec.task)?.unwrap_or(Task::PlanarPosition);
@@ -298,6 +307,12 @@ impl Chain {
         file_name: &str,
     ) -> Result<Chain, KinematicsError> {
         let source = Source { file: file_name, text };
+        let blank = |line: &str| line.trim().is_empty() || line.trim_start().starts_with('#');
+        if text.lines().all(blank) {
+            return Err(
+                source.error(0, "the spec is empty: it needs a 'convention' and [[joint]] tables")
+            );
+        }
         let header: Header = source.read()?;
         let stem = std::path::Path::new(file_name)
             .file_stem()
