@@ -37,6 +37,20 @@ pub enum DerivationError {
     /// The objective does not depend on the joints, so G ≡ 0 and J_e is singular everywhere.
     #[error("the objective '{0}' does not depend on the joint angles: G ≡ 0 and the extended Jacobian is singular everywhere")]
     ConstantObjective(String),
+    /// G (or one of its r components) vanishes identically although g depends on the joints:
+    /// ∇g is orthogonal to the null space of J (or, for r > 1, to one of its basis vectors zₖ)
+    /// everywhere, so g leaves a direction of self-motion unresolved and J_e is singular
+    /// everywhere. It happens when g is a function of the task coordinates alone, or for
+    /// r > 1 when g involves too few joints (sin²q3 on a 4R).
+    #[error("the objective '{objective}' gives {which} ≡ 0: {reason}, so g leaves a direction of self-motion unresolved and the extended Jacobian is singular everywhere")]
+    VanishingConstraint {
+        /// The objective as written.
+        objective: String,
+        /// `G`, or `G2` for the second of r > 1 components.
+        which: String,
+        /// Why, in words: `∇g is orthogonal to the null space of J at every configuration`.
+        reason: String,
+    },
     /// A functional constraint was given with the wrong number of relations.
     #[error("the functional constraint needs r = {expected} relations, got {found}")]
     ConstraintCount {
@@ -118,6 +132,82 @@ fn redundancy(model: &TaskModel) -> Result<usize, DerivationError> {
     Ok(dof - task_dim)
 }
 
+/// The configurations (and parameter values) at which [`vanishing_constraint`] samples G.
+const ZERO_TEST_SAMPLES: usize = 4;
+
+/// |Gₖ| relative to |∇g|·|zₖ| below which a sample counts as a zero of Gₖ: far below any
+/// G that is not identically zero at a random point, far above the rounding of one that is.
+const ZERO_TEST_RATIO: f64 = 1e-9;
+
+/// The term limit of the exact confirmation: beyond it the numerical verdict stands.
+const ZERO_TEST_TERMS: usize = 20_000;
+
+/// The index of a component Gₖ = ∇g·zₖ that vanishes identically, if one does.
+///
+/// Exact zeros are recognised structurally. Otherwise Gₖ is evaluated at a few pseudo-random
+/// configurations and parameter values (deterministic, so the verdict is reproducible): a
+/// nonzero analytic function vanishes on a set of measure zero, so one sample with |Gₖ| above
+/// [`ZERO_TEST_RATIO`]·|∇g|·|zₖ| proves it is not identically zero. When every sample is that
+/// small, the normal form decides (it is exact); when the normal form is too large to compute,
+/// the samples decide.
+fn vanishing_constraint(
+    graph: &mut Graph,
+    grad_g: &[ExprId],
+    null_space: &NullSpace,
+    constraint: &[ExprId],
+) -> Option<usize> {
+    let zero = graph.int(0);
+    if let Some(k) = constraint.iter().position(|&c| c == zero) {
+        return Some(k);
+    }
+    let columns = null_space.columns();
+    let mut roots: Vec<ExprId> = constraint.to_vec();
+    roots.extend(grad_g);
+    roots.extend(columns.iter().flatten());
+    let tape = crate::eval::Tape::new(graph, &roots);
+    let (r, n) = (constraint.len(), grad_g.len());
+    // A fixed linear congruential sequence: reproducible pseudo-random values.
+    let mut state: u64 = 0x853c_49e6_748f_ea9b;
+    let mut next = move || {
+        state =
+            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut small = vec![true; r];
+    let mut sampled = false;
+    for _ in 0..ZERO_TEST_SAMPLES {
+        let mut bindings = crate::eval::Bindings::new(graph);
+        for &sym in tape.symbols() {
+            if sym != crate::expr::SymbolId::PI {
+                // Angles and parameters alike in [0.3, 2.3): away from 0 and from ±π.
+                bindings.set(sym, 0.3 + 2.0 * next());
+            }
+        }
+        let v = tape.eval(&bindings);
+        if !v.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        sampled = true;
+        let grad_norm = v[r..r + n].iter().map(|x| x * x).sum::<f64>().sqrt();
+        for (k, is_small) in small.iter_mut().enumerate() {
+            let z = &v[r + n + k * n..r + n + (k + 1) * n];
+            let z_norm = z.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if v[k].abs() > ZERO_TEST_RATIO * grad_norm * z_norm {
+                *is_small = false;
+            }
+        }
+    }
+    if !sampled {
+        return None;
+    }
+    (0..r).filter(|&k| small[k]).find(|&k| {
+        match crate::simplify::simplify_with_limit(graph, constraint[k], ZERO_TEST_TERMS) {
+            Ok(s) => s == zero,
+            Err(_) => true,
+        }
+    })
+}
+
 /// Every quantity of the extended-Jacobian technique for one robot, task and objective.
 #[derive(Clone, Debug)]
 pub struct Derivation {
@@ -175,6 +265,20 @@ impl Derivation {
         // G = Zᵀ∇g: one constraint per null-space column (§4, generalised to r > 1).
         let constraint: Vec<ExprId> =
             null_space.columns().iter().map(|z| matrix::dot(graph, &grad_g, z)).collect();
+        if let Some(k) = vanishing_constraint(graph, &grad_g, &null_space, &constraint) {
+            let (which, reason) = if r == 1 {
+                let reason = "∇g is orthogonal to the null space of J at every configuration (as when g depends on the joints only through the task coordinates)";
+                ("G".to_owned(), reason.to_owned())
+            } else {
+                let reason = format!("∇g is orthogonal to z{}, a vector of the null space of J, at every configuration (as when g depends on the joints only through the task coordinates, or on too few joints)", k + 1);
+                (format!("G{}", k + 1), reason)
+            };
+            return Err(DerivationError::VanishingConstraint {
+                objective: objective.source().to_owned(),
+                which,
+                reason,
+            });
+        }
         let det_jjt = objective::manipulability2(graph, &model, &mut minors, false);
         let extension = Extension::new(graph, &model, constraint);
         Ok(Derivation { model, objective, g, g_display, grad_g, null_space, det_jjt, extension })

@@ -56,6 +56,14 @@ pub enum ObjectiveError {
         /// The robot's number of joints.
         dof: usize,
     },
+    /// A denominator simplifies to zero, so the objective is defined nowhere.
+    #[error("the objective '{objective}' divides by zero: its denominator {denominator} simplifies to 0")]
+    DivisionByZero {
+        /// The objective as written.
+        objective: String,
+        /// The denominator that vanishes identically, printed.
+        denominator: String,
+    },
     /// The expression does not parse, or names something unknown; `rendered` is the objective
     /// with a caret under the offending characters.
     #[error("{error}\n{rendered}")]
@@ -140,6 +148,12 @@ impl Objective {
             }
             Kind::Expression(text) => {
                 let g = build_expression(graph, model, minors, text, false)?;
+                if let Some(d) = zero_denominator(graph, g) {
+                    return Err(ObjectiveError::DivisionByZero {
+                        objective: self.source.clone(),
+                        denominator: crate::print::unicode(graph, d),
+                    });
+                }
                 let uses_builtin = BUILTIN_NAMES.iter().any(|b| text.contains(b));
                 let display = if uses_builtin {
                     // The same expression with each minor in display form: Σ (n_J,i)², not
@@ -152,6 +166,28 @@ impl Objective {
             }
         }
     }
+}
+
+/// A denominator of `e` (the base of a negative power) that simplifies to zero, so that `e` is
+/// defined nowhere, such as `sin²q1 + cos²q1 − 1`. The parser rejects literal zeros; this
+/// catches the identities. Denominators too large to simplify are assumed nonzero.
+fn zero_denominator(graph: &mut Graph, e: ExprId) -> Option<ExprId> {
+    const DENOMINATOR_TERMS: usize = 5_000;
+    let bases: Vec<ExprId> = graph
+        .reachable(&[e])
+        .into_iter()
+        .filter_map(|id| match graph.node(id) {
+            crate::expr::Node::Pow(base, k) if *k < 0 => Some(*base),
+            _ => None,
+        })
+        .collect();
+    bases.into_iter().find(|&b| {
+        match crate::simplify::simplify_with_limit(graph, b, DENOMINATOR_TERMS) {
+            Ok(s) => graph.as_const(s).is_some_and(|c| c.is_zero()),
+            Err(crate::simplify::SimplifyError::DivisionByZero { .. }) => true,
+            Err(_) => false,
+        }
+    })
 }
 
 /// The display form of `e`, or `e` itself when its expansion is too large to be readable.
