@@ -16,6 +16,10 @@
 //! produce. Every problem is a compile error at the offending attribute value. The generated
 //! code uses `::kinsym::solve::SolveError`, so users depend on `kinsym` too.
 
+// No unwrap()/expect() outside tests: bad input comes back as an error value (the few
+// invariants that cannot fail carry a local allow saying why).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 mod attr;
 mod expand;
 

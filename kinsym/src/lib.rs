@@ -7,6 +7,9 @@
 //! [`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
 //! display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).
 #![deny(missing_docs)]
+// No unwrap()/expect() outside tests: bad input comes back as an error value (the few
+// invariants that cannot fail carry a local allow saying why).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![doc = include_str!("../../README.md")]
 
 // Lets the checked-in generated kernel of the report name `::kinsym::…` paths exactly as

@@ -113,6 +113,7 @@ impl<'c> Ex<'c> {
     /// # Panics
     /// On a negative power of an exact zero; use [`Ex::try_pow`] to get an error instead.
     #[must_use]
+    #[allow(clippy::expect_used, reason = "an operator cannot return an error; documented")]
     pub fn pow(self, n: i32) -> Ex<'c> {
         self.try_pow(n).expect("negative power of an exact zero")
     }
@@ -238,6 +239,7 @@ impl<'c, T: Into<Operand<'c>>> ops::Div<T> for Ex<'c> {
     type Output = Ex<'c>;
     /// # Panics
     /// When the divisor is an exact zero; [`Ex::try_div`] returns an error instead.
+    #[allow(clippy::expect_used, reason = "an operator cannot return an error; documented")]
     fn div(self, rhs: T) -> Ex<'c> {
         self.try_div(rhs).expect("division by an exact zero")
     }

@@ -85,6 +85,8 @@ impl Graph {
         if let Some(&id) = self.symbol_memo.get(name) {
             return id;
         }
+        // 2³² names would take far more memory than any machine has before this could fail.
+        #[allow(clippy::expect_used, reason = "unreachable before memory runs out")]
         let id = SymbolId(u32::try_from(self.symbols.len()).expect("symbol table overflow"));
         self.symbols.push(name.to_owned());
         self.symbol_memo.insert(name.to_owned(), id);
@@ -147,6 +149,8 @@ impl Graph {
             node.children().iter().all(|c| c.index() < self.nodes.len()),
             "child after parent in {node:?}"
         );
+        // 2³² nodes of at least 24 bytes each would exhaust memory before this could fail.
+        #[allow(clippy::expect_used, reason = "unreachable before memory runs out")]
         let id = ExprId(u32::try_from(self.nodes.len()).expect("expression arena overflow"));
         self.nodes.push(node.clone());
         self.memo.insert(node, id);
