@@ -5,6 +5,10 @@
 //! derivation for an objective and prints one view of it. Errors are one readable line (plus a
 //! caret line for objective syntax) and a non-zero exit status; nothing here panics on input.
 
+// No unwrap()/expect() outside tests: bad input comes back as an error value (the few
+// invariants that cannot fail carry a local allow saying why).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -15,6 +19,7 @@ use kinsym::show;
 use kinsym::Graph;
 
 mod map;
+mod output;
 mod paper;
 mod poles;
 mod problem;
@@ -143,6 +148,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             writeln!(out, "{text}")?;
         }
         Command::Paper { out: dir } => {
+            output::check_directory(&dir, "--out")?;
             let summary = paper::run(&dir)?;
             writeln!(out, "{summary}")?;
         }
@@ -166,6 +172,23 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
+/// The error and its causes on one line, `context: cause: …`, leaving out a cause whose text
+/// the line already holds (errors that quote their source in their own message).
+fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let stdout = std::io::stdout();
@@ -180,7 +203,7 @@ fn main() -> ExitCode {
             {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }

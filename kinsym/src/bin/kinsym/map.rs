@@ -31,6 +31,7 @@ pub struct MapArgs {
 /// Runs `kinsym map`.
 pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     let start = Instant::now();
+    crate::output::check_file(&args.out, "--out")?;
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
     let params = parse_params(args.problem.param.as_deref())?;
@@ -74,8 +75,7 @@ pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     let m = map::compute(&graph, &d, analysis.as_ref().ok(), &title, &options, &tick)?;
     bar.finish_and_clear();
     let svg = map::render_svg(&m)?;
-    std::fs::write(&args.out, svg)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    crate::output::write_file(&args.out, svg.as_bytes())?;
     if let Some(note) = note {
         out.write_all(note.as_bytes())?;
     }

@@ -67,6 +67,9 @@ pub fn parse_params(text: Option<&str>) -> Result<Vec<(String, f64)>> {
                 .trim()
                 .parse()
                 .with_context(|| format!("--param: '{}' is not a number", value.trim()))?;
+            if !v.is_finite() {
+                bail!("--param: {} = {} is not finite", name.trim(), value.trim());
+            }
             Ok((name.trim().to_owned(), v))
         })
         .collect()

@@ -381,6 +381,9 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     if !(args.gain.is_finite() && args.gain >= 0.0) {
         bail!("--gain must be finite and ≥ 0, got {}", args.gain);
     }
+    if let Some(file) = &args.plot {
+        crate::output::check_file(file, "--plot")?;
+    }
     let mut graph = Graph::new();
     let p = &args.problem;
     let (chain, default_task) =
@@ -538,7 +541,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
             .map(|o| (o.law.name(), o.run.as_ref().map_err(String::as_str)))
             .collect();
         let svg = kinsym::trajectory::figure(&runs, &arm, planar, &*path)?;
-        std::fs::write(file, svg).with_context(|| format!("writing {}", file.display()))?;
+        crate::output::write_file(file, svg.as_bytes())?;
     }
     let stopped: Vec<String> = outcomes
         .iter()

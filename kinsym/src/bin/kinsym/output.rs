@@ -1,0 +1,75 @@
+//! Output files: checked before the work that fills them, and written whole or not at all, so
+//! that a failed run leaves no partial file behind.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context as _, Result};
+
+/// The directory a file path lives in (`.` for a bare file name).
+fn parent_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// A temporary name beside `path`, unique to this process.
+fn temporary_beside(path: &Path) -> PathBuf {
+    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    parent_of(path).join(format!(".{name}.kinsym-{}.tmp", std::process::id()))
+}
+
+/// Fails unless a new file can be created in `dir` (an existing directory): creates a
+/// temporary file there and removes it.
+fn probe_directory(dir: &Path, flag: &str, path: &Path) -> Result<()> {
+    if !dir.is_dir() {
+        if dir.exists() {
+            bail!("{flag} {}: {} is not a directory", path.display(), dir.display());
+        }
+        bail!("{flag} {}: the directory {} does not exist", path.display(), dir.display());
+    }
+    let probe = dir.join(format!(".kinsym-probe-{}.tmp", std::process::id()));
+    fs::write(&probe, b"").with_context(|| {
+        format!("{flag} {}: cannot write into {}", path.display(), dir.display())
+    })?;
+    // The probe is ours and empty; failing to remove it changes nothing for the run.
+    let _ = fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Fails unless `path` can be written as a file: it is not a directory, and its directory
+/// exists and accepts new files. `flag` names the option in the message (`--out`).
+pub fn check_file(path: &Path, flag: &str) -> Result<()> {
+    if path.is_dir() {
+        bail!("{flag} {}: is a directory, expected a file name", path.display());
+    }
+    probe_directory(&parent_of(path), flag, path)
+}
+
+/// Fails unless `dir` is, or can be created as, a directory that accepts new files: it exists
+/// as a writable directory, or its nearest existing ancestor is one.
+pub fn check_directory(dir: &Path, flag: &str) -> Result<()> {
+    let mut existing = dir.to_path_buf();
+    while !existing.exists() {
+        let parent = parent_of(&existing);
+        if parent == existing {
+            break;
+        }
+        existing = parent;
+    }
+    probe_directory(&existing, flag, dir)
+}
+
+/// Writes `bytes` to `path` whole: into a temporary file beside it, then renamed over it, so
+/// that a failure (a full disk, a vanished directory) leaves neither a partial `path` nor the
+/// temporary file.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    let temporary = temporary_beside(path);
+    let result = fs::write(&temporary, bytes).and_then(|()| fs::rename(&temporary, path));
+    if let Err(e) = result {
+        let _ = fs::remove_file(&temporary);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}
