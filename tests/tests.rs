@@ -6,5 +6,7 @@ mod derivation;
 mod derive;
 mod display;
 mod poles;
+mod properties;
+mod robustness;
 mod symbolic;
 mod trajectory;

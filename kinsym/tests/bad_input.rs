@@ -1,0 +1,344 @@
+//! The bad-input matrix: the `kinsym` binary on malformed robots, objectives, paths, options and
+//! output paths. Every row must fail with a non-zero exit and one readable line on stderr,
+//! `error: …`, that names the problem (the row's expected text), with no panic, and must leave
+//! no output file (nor a temporary one) behind.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One row: a command line run in a fresh directory holding `files`, and what must hold.
+struct Row {
+    /// What the row is about, for failure messages.
+    name: &'static str,
+    /// The arguments; `{dir}` stands for the row's directory.
+    args: &'static [&'static str],
+    /// Input files written into the row's directory first: (name, contents).
+    files: &'static [(&'static str, &'static str)],
+    /// Text the error line must contain.
+    expect: &'static str,
+    /// Output files (relative to the directory) that must not exist afterwards.
+    outputs: &'static [&'static str],
+    /// Whether the line may be followed by the input and a caret under the offending text
+    /// (objective syntax errors), which is the one documented two-line addition.
+    caret: bool,
+}
+
+const fn row(
+    name: &'static str,
+    args: &'static [&'static str],
+    files: &'static [(&'static str, &'static str)],
+    expect: &'static str,
+) -> Row {
+    Row { name, args, files, expect, outputs: &[], caret: false }
+}
+
+const PLANAR_HEAD: &str = "convention = \"planar\"\n";
+
+const UNKNOWN_KEY: &str = "convention = \"planar\"\ncolour = \"red\"\n[[joint]]\nlength = 1\n\
+                           [[joint]]\nlength = 1\n[[joint]]\nlength = 1\n";
+const UNKNOWN_JOINT_KEY: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\nmass = 2\n[[joint]]\nlength = 1\n";
+const NAN_LENGTH: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = nan\n[[joint]]\nlength = 1\n";
+const INF_LENGTH: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = -inf\n[[joint]]\nlength = 1\n";
+const NAN_STRING: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = \"NaN\"\n[[joint]]\nlength = 1\n";
+const ZERO_LENGTH: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = 0.0\n[[joint]]\nlength = 1\n";
+const ZERO_LAST: &str =
+    "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = 1\n[[joint]]\nlength = \"0\"\n";
+const DUPLICATE_TOML: &str = "convention = \"planar\"\n[[joint]]\nname = \"a\"\nlength = 1\n\
+                              [[joint]]\nname = \"a\"\nlength = 1\n[[joint]]\nlength = 1\n";
+const NAN_DH: &str = "convention = \"dh\"\n[[joint]]\na = 1\n[[joint]]\nd = inf\n";
+
+/// Three revolute joints about z, j2's origin `xyz` (a template: `XYZ` and `J2` replaced).
+const URDF_TEMPLATE: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="J2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="XYZ"/><axis xyz="0 0 1"/></joint>
+  <joint name="j3" type="revolute"><parent link="c"/><child link="d"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+
+const URDF_CYCLE: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="c"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+
+const URDF_TWO_PARENTS: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="revolute"><parent link="c"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+
+/// The URDF rows' documents, written by [`urdf`] (a `const` cannot call `replace`).
+fn urdf(xyz: &str, j2: &str) -> String {
+    URDF_TEMPLATE.replace("XYZ", xyz).replace("J2", j2)
+}
+
+const OBJ: &str = "sin_sq(2,3)";
+const CIRCLE: &str = "circle:1.5,0,0.5";
+
+/// The rows whose files are fixed text.
+fn rows() -> Vec<Row> {
+    vec![
+        // Robot specs.
+        row("empty spec", &["derive", "--robot", "empty.toml", "--objective", OBJ], &[("empty.toml", "")], "empty.toml:1:1: the spec is empty"),
+        row("comment-only spec", &["derive", "--robot", "c.toml", "--objective", OBJ], &[("c.toml", "# nothing\n\n")], "the spec is empty"),
+        row("spec without joints", &["derive", "--robot", "h.toml", "--objective", OBJ], &[("h.toml", PLANAR_HEAD)], "missing field 'joint'"),
+        row("unknown key", &["derive", "--robot", "u.toml", "--objective", OBJ], &[("u.toml", UNKNOWN_KEY)], "u.toml:2:1: unknown field 'colour'"),
+        row("unknown joint key", &["derive", "--robot", "u.toml", "--objective", OBJ], &[("u.toml", UNKNOWN_JOINT_KEY)], "u.toml:4:1: unknown field 'mass'"),
+        row("NaN link length", &["derive", "--robot", "n.toml", "--objective", OBJ], &[("n.toml", NAN_LENGTH)], "n.toml:5:10: length must be finite, found NaN"),
+        row("infinite link length", &["derive", "--robot", "i.toml", "--objective", OBJ], &[("i.toml", INF_LENGTH)], "i.toml:5:10: length must be finite, found -inf"),
+        row("NaN length as text", &["derive", "--robot", "s.toml", "--objective", OBJ], &[("s.toml", NAN_STRING)], "a robot parameter must be finite, found 'NaN'"),
+        row("infinite DH offset", &["derive", "--robot", "d.toml", "--objective", "q1^2"], &[("d.toml", NAN_DH)], "d must be finite, found inf"),
+        row("NaN preset length", &["derive", "--robot", "planar:1,nan,1", "--objective", OBJ], &[], "a robot parameter must be finite, found 'nan'"),
+        row("infinite preset length", &["derive", "--robot", "planar:1,1,-inf", "--objective", OBJ], &[], "a robot parameter must be finite, found 'inf'"),
+        row("zero-length link", &["derive", "--robot", "z.toml", "--objective", OBJ], &[("z.toml", ZERO_LENGTH)], "z.toml:5:10: link 2 has zero length: joints 'q2' and 'q3' would coincide"),
+        row("zero-length last link", &["derive", "--robot", "z.toml", "--objective", OBJ], &[("z.toml", ZERO_LAST)], "link 3 has zero length: joint 'q3' would not move the tip"),
+        row("zero-length preset link", &["derive", "--robot", "planar:1,0,1", "--objective", OBJ], &[], "link 2 has zero length"),
+        row("duplicate joint names in a spec", &["derive", "--robot", "dup.toml", "--objective", OBJ], &[("dup.toml", DUPLICATE_TOML)], "duplicate joint name 'a'"),
+        row("spec that is not UTF-8 text", &["derive", "--robot", "bin.toml", "--objective", OBJ], &[("bin.toml", "\u{0}\u{1}convention")], "bin.toml"),
+        row("missing spec file", &["derive", "--robot", "absent.toml", "--objective", OBJ], &[], "absent.toml"),
+        row("spec path is a directory", &["derive", "--robot", "{dir}/dir.toml", "--objective", OBJ], &[("dir.toml/keep", "")], "dir.toml"),
+        row("unknown preset", &["derive", "--robot", "scara", "--objective", OBJ], &[], "unknown robot 'scara'"),
+        // URDF documents.
+        row("cyclic URDF", &["derive", "--robot", "cycle.urdf", "--base", "a", "--tip", "b", "--objective", OBJ], &[("cycle.urdf", URDF_CYCLE)], "cycle through link 'b'"),
+        row("URDF link with two parents", &["derive", "--robot", "two.urdf", "--objective", OBJ], &[("two.urdf", URDF_TWO_PARENTS)], "link 'b' has two parent joints"),
+        row("malformed URDF", &["derive", "--robot", "bad.urdf", "--objective", OBJ], &[("bad.urdf", "<robot name=\"r\"><link name=\"a\"></robot>")], "invalid urdf"),
+        row("URDF base and tip on a preset", &["derive", "--robot", "planar3r", "--base", "a", "--objective", OBJ], &[], "apply only to urdf robots"),
+        // Objectives.
+        Row { caret: true, ..row("objective divides by a literal zero", &["derive", "--robot", "planar3r", "--objective", "q2/(q3 - q3)"], &[], "division by zero") },
+        row("objective divides by an identity", &["derive", "--robot", "planar3r", "--objective", "q2 + 1/(sin(q1)^2 + cos(q1)^2 - 1)"], &[], "divides by zero: its denominator −1 + sin²q1 + cos²q1 simplifies to 0"),
+        row("constant objective", &["derive", "--robot", "planar3r", "--objective", "5"], &[], "does not depend on the joint angles"),
+        row("objective constant by an identity", &["eval", "--robot", "planar3r", "--objective", "sin(q1)^2 + cos(q1)^2", "--at", "0.1,0.2,0.3"], &[], "does not depend on the joint angles"),
+        row("objective of the task coordinates only (G ≡ 0)", &["derive", "--robot", "planar3r", "--objective", "cos(q1) + cos(q1+q2) + cos(q1+q2+q3)"], &[], "gives G ≡ 0"),
+        row("objective |x|² (G ≡ 0)", &["simulate", "--robot", "planar:1,0.8,0.5", "--objective", "(cos(q1) + 0.8*cos(q1+q2) + 0.5*cos(q1+q2+q3))^2 + (sin(q1) + 0.8*sin(q1+q2) + 0.5*sin(q1+q2+q3))^2", "--path", CIRCLE], &[], "gives G ≡ 0"),
+        row("r = 2 objective with G₁ ≡ 0", &["derive", "--robot", "planar4r", "--objective", "sin(q1) + sin(q1+q2) + sin(q1+q2+q3) + sin(q1+q2+q3+q4)"], &[], "gives G1 ≡ 0"),
+        Row { caret: true, ..row("objective with an unknown name", &["derive", "--robot", "planar3r", "--objective", "r1*q1"], &[], "unknown name 'r1'") },
+        Row { caret: true, ..row("objective syntax", &["derive", "--robot", "planar3r", "--objective", "sin(q1"], &[], "unbalanced parenthesis") },
+        Row { caret: true, ..row("objective exponent overflow", &["derive", "--robot", "planar3r", "--objective", "q1^99999999999"], &[], "out of range") },
+        row("no redundancy", &["derive", "--robot", "planar3r", "--task", "planar-pose", "--objective", OBJ], &[], "no redundancy"),
+        // Numbers on the command line.
+        row("NaN joint value", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,NaN,0.3"], &[], "--at: 'NaN' is not finite"),
+        row("infinite task velocity", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--xdot", "inf,0"], &[], "--xdot: 'inf' is not finite"),
+        row("wrong joint count", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2"], &[], "the robot has 3 joints, got 2 values"),
+        row("NaN parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=nan"], &[], "--param: r1 = nan is not finite"),
+        row("malformed parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1"], &[], "expected NAME=VALUE"),
+        row("unbound parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3"], &[], "--param"),
+        // Paths and simulation options.
+        row("path outside the workspace", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:5,0,0.5"], &[], "the start of the path is not reached"),
+        row("--cycles 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "0"], &[], "--cycles must be at least 1"),
+        row("--period 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--period", "0"], &[], "--period must be finite and positive"),
+        row("--tolerance NaN", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--tolerance", "NaN"], &[], "--tolerance must be finite and positive"),
+        row("negative damping", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "dls", "--damping", "-1"], &[], "invalid parameter lambda = -1"),
+        row("unknown law", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "magic"], &[], "unknown law 'magic'"),
+        row("malformed path", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1,2"], &[], "--path circle: expected 2 centre coordinates and a radius, got 2 numbers"),
+        row("negative radius", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1.5,0,-0.5"], &[], "radius"),
+        row("open path run twice", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "line:1.5,0,1.6,0", "--cycles", "2"], &[], "is open and runs once"),
+        row("NaN in a path", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1.5,nan,0.5"], &[], "'nan' is not finite"),
+        // Output paths: checked before any work, and nothing left behind.
+        Row { outputs: &["missing/map.svg"], ..row("map into a missing directory", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "missing/map.svg"], &[], "--out missing/map.svg: the directory missing does not exist") },
+        Row { outputs: &["file.txt/map.svg"], ..row("map into a file", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "file.txt/map.svg"], &[("file.txt", "x")], "file.txt is not a directory") },
+        row("map onto a directory", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "{dir}"], &[], "is a directory, expected a file name"),
+        Row { outputs: &["map.svg"], ..row("map resolution out of range", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "5", "--out", "map.svg"], &[], "--resolution must be between 10 and 2000") },
+        Row { outputs: &["none/plot.svg"], ..row("simulate plot into a missing directory", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "pseudoinverse", "--plot", "none/plot.svg"], &[], "--plot none/plot.svg: the directory none does not exist") },
+        Row { outputs: &["plot.svg"], ..row("simulate that fails before plotting", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:5,0,0.5", "--plot", "plot.svg"], &[], "not reached") },
+        Row { outputs: &["f/report", "f/report/report.md"], ..row("paper into a file", &["paper", "--out", "f/report"], &[("f", "x")], "--out f/report: f is not a directory") },
+    ]
+}
+
+/// Rows whose files are built at run time.
+fn urdf_rows() -> Vec<(Row, Vec<(&'static str, String)>)> {
+    let urdf_row = |name, expect, xyz: &str, j2: &str| {
+        let mut r = row(
+            name,
+            &["derive", "--robot", "arm.urdf", "--task", "planar-position", "--objective", OBJ],
+            &[],
+            expect,
+        );
+        r.outputs = &[];
+        (r, vec![("arm.urdf", urdf(xyz, j2))])
+    };
+    vec![
+        urdf_row(
+            "NaN URDF origin",
+            "origin xyz of joint 'j2' must be finite, found NaN",
+            "NaN 0 0",
+            "j2",
+        ),
+        urdf_row(
+            "infinite URDF origin",
+            "origin xyz of joint 'j2' must be finite, found inf",
+            "1 inf 0",
+            "j2",
+        ),
+        urdf_row("duplicate joint names in URDF", "duplicate joint name 'j1'", "1 0 0", "j1"),
+    ]
+}
+
+/// A fresh directory for one row.
+fn row_dir(index: usize) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("kinsym-bad-input-{}-{index}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    dir
+}
+
+/// The names in `dir`, recursively, relative to it.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let path = entry.path();
+            out.push(path.strip_prefix(dir).unwrap_or(&path).display().to_string());
+            if path.is_dir() {
+                stack.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Runs one row and returns what is wrong with it, if anything.
+fn check(index: usize, row: &Row, files: &[(&str, String)]) -> Option<String> {
+    let dir = row_dir(index);
+    for (name, text) in files {
+        let path = dir.join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).expect("a directory for an input file");
+        }
+        std::fs::write(&path, text).expect("an input file");
+    }
+    let before = listing(&dir);
+    let dir_text = dir.display().to_string();
+    let args: Vec<String> = row.args.iter().map(|a| a.replace("{dir}", &dir_text)).collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_kinsym"))
+        .args(&args)
+        .current_dir(&dir)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("the kinsym binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let after = listing(&dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    let problem = |what: String| {
+        Some(format!("{}: {what}\n  args: {args:?}\n  stderr: {stderr:?}", row.name))
+    };
+    if out.status.success() {
+        return problem("exited successfully".into());
+    }
+    if out.status.code().is_none() {
+        return problem("killed by a signal".into());
+    }
+    if stderr.contains("panicked") || stderr.contains("RUST_BACKTRACE") {
+        return problem("panicked".into());
+    }
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    let Some(first) = lines.first() else { return problem("nothing on stderr".into()) };
+    if !first.starts_with("error: ") {
+        return problem("the first line is not 'error: …'".into());
+    }
+    if !first.contains(row.expect) {
+        return problem(format!("the error line lacks {:?}", row.expect));
+    }
+    let extra_ok = row.caret
+        && lines.len() == 3
+        && lines[2].trim_start().starts_with('^')
+        && lines[2].trim().chars().all(|c| c == '^');
+    if lines.len() != 1 && !extra_ok {
+        return problem(format!("{} lines on stderr, expected one", lines.len()));
+    }
+    for output in row.outputs {
+        if after.iter().any(|p| p == output) {
+            return problem(format!("left {output} behind"));
+        }
+    }
+    if after != before {
+        return problem(format!("the directory changed: {before:?} → {after:?}"));
+    }
+    None
+}
+
+#[test]
+fn every_bad_input_fails_with_one_clear_line_and_no_output() {
+    let mut rows: Vec<(Row, Vec<(&str, String)>)> = rows()
+        .into_iter()
+        .map(|r| {
+            let files = r.files.iter().map(|&(n, t)| (n, t.to_owned())).collect();
+            (r, files)
+        })
+        .collect();
+    rows.extend(urdf_rows());
+    let failures: Vec<String> =
+        rows.iter().enumerate().filter_map(|(i, (row, files))| check(i, row, files)).collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} rows failed:\n{}",
+        failures.len(),
+        rows.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn the_matrix_detects_what_it_checks() {
+    // A row that succeeds, one whose text is wrong and one that writes output must be flagged,
+    // or the matrix above could pass vacuously.
+    let ok = row("succeeds", &["derive", "--robot", "planar3r", "--objective", OBJ], &[], "x");
+    assert!(check(1000, &ok, &[]).is_some_and(|p| p.contains("exited successfully")));
+    let wrong =
+        row("wrong text", &["derive", "--robot", "scara", "--objective", OBJ], &[], "no such text");
+    assert!(check(1001, &wrong, &[]).is_some_and(|p| p.contains("lacks")));
+    let mut writes = row(
+        "writes",
+        &[
+            "simulate",
+            "--robot",
+            "planar3r",
+            "--objective",
+            OBJ,
+            "--path",
+            "line:1.5,0,1.5,0.2",
+            "--law",
+            "extended_jacobian,nosuch",
+            "--plot",
+            "p.svg",
+        ],
+        &[],
+        "unknown law",
+    );
+    writes.outputs = &["p.svg"];
+    // Fails on the law before writing anything: the check passes…
+    assert_eq!(check(1002, &writes, &[]), None);
+    // …while a run that writes its plot and then fails is caught.
+    let mut late = row(
+        "late",
+        &[
+            "simulate",
+            "--robot",
+            "planar3r",
+            "--objective",
+            OBJ,
+            "--path",
+            "line:1.2,0.3,-1.2,-0.3",
+            "--guess",
+            "0.3,1.4,1.4",
+            "--law",
+            "extended_jacobian",
+            "--plot",
+            "p.svg",
+        ],
+        &[],
+        "algorithmic singularity",
+    );
+    late.outputs = &["p.svg"];
+    assert!(
+        check(1003, &late, &[]).is_some_and(|p| p.contains("left p.svg behind")),
+        "the origin line stops after plotting"
+    );
+}

@@ -1,0 +1,304 @@
+//! Robustness: every velocity law driven into kinematic and algorithmic singularities and fed
+//! overflowing inputs returns a [`SolveError`], never a non-finite q̇; the input checks added
+//! for issue #9 (G ≡ 0 detected up front, objectives that divide by zero, zero-length and
+//! non-finite links); and the inputs the fuzz targets in `fuzz/` found, as regression tests.
+
+use std::f64::consts::FRAC_PI_3;
+
+use kinsym::derivation::{Derivation, DerivationError};
+use kinsym::expr::Graph;
+use kinsym::kinematics::{Chain, KinematicsError, Task};
+use kinsym::objective::{Objective, ObjectiveError};
+use kinsym::solve::{BoxedLaw, Dynamic, Law, LawSettings, Laws, SolveError, VelocitySolver};
+use nalgebra::{DVector, U2, U3};
+
+fn derivation(g: &mut Graph, robot: &str, objective: &str) -> Result<Derivation, DerivationError> {
+    let (chain, task) = Chain::preset(g, robot).unwrap();
+    let model = chain.model(g, task).unwrap();
+    Derivation::new(g, model, Objective::parse(objective)?)
+}
+
+/// Every law of the catalogue for the planar 3R with g = sin²q2 + sin²q3, plus the generated
+/// solver for the same problem behind the `Dyn` adaptor.
+fn all_laws() -> Vec<(String, BoxedLaw)> {
+    let mut g = Graph::new();
+    let d = derivation(&mut g, "planar3r", "sin_sq(2,3)").unwrap();
+    let laws = Laws::new(&g, &d, &[]).unwrap();
+    let mut out: Vec<(String, BoxedLaw)> = Law::ALL
+        .iter()
+        .map(|&law| (law.name().to_owned(), laws.build(law, &LawSettings::default()).unwrap()))
+        .collect();
+    let generated = Dynamic::new(generated::planar3r_sin_sq::Solver::default(), U3, U2).unwrap();
+    out.push(("generated".to_owned(), Box::new(generated)));
+    out
+}
+
+fn v(x: &[f64]) -> DVector<f64> {
+    DVector::from_column_slice(x)
+}
+
+/// The result is an error or a finite velocity: the guard every law must keep.
+#[track_caller]
+fn guarded(name: &str, r: &Result<DVector<f64>, SolveError>, at: &str) {
+    if let Ok(qdot) = r {
+        assert!(qdot.iter().all(|x| x.is_finite()), "{name} at {at}: non-finite q̇ {qdot}");
+    }
+}
+
+#[test]
+fn every_law_stops_at_the_kinematic_singularity() {
+    // Stretched out (q2 = q3 = 0): J has rank 1. DLS is bounded there by design
+    // (‖q̇‖ ≤ ‖ẋ‖/2λ); every other law must refuse.
+    let xdot = v(&[0.1, 0.2]);
+    for (name, law) in all_laws() {
+        for eps in [1e-3, 1e-6, 1e-9, 1e-12, 0.0] {
+            let q = v(&[0.2, eps, -eps]);
+            let r = law.qdot(&q, &xdot);
+            guarded(&name, &r, &format!("q2 = −q3 = {eps:e}"));
+            if eps == 0.0 {
+                match (name.as_str(), &r) {
+                    ("dls", Ok(qdot)) => assert!(qdot.norm() <= xdot.norm() / (2.0 * 0.05) + 1e-12),
+                    ("functional" | "generated", Err(_)) => {}
+                    (_, Err(SolveError::Kinematic { sigma_min })) => assert!(*sigma_min < 1e-9),
+                    (_, other) => panic!("{name} at the stretched arm: {other:?}"),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn every_law_with_a_singular_extension_stops_at_its_algorithmic_singularity() {
+    // q2 = q3 = 2π/3 (Example 5.1, `kinsym poles … --on "q3 = q2"`: 1 + 2 cos q2 = 0): J has full
+    // rank, ∂G/∂q·n_J = 0. The functional law's own singularity (the default relation locks q3:
+    // J_e = [J; e3] is singular where the first two columns of J are dependent, where
+    // n_J,3 = sin q2 + sin(q2+q3) = 0) is q3 = −2q2, e.g. (0.2, 0.5, −1), where n_J ≠ 0. The
+    // laws without an extension (pseudoinverse, null space, DLS) are regular at both points and
+    // must give finite velocities there.
+    let t = 2.0 * FRAC_PI_3;
+    let xdot = v(&[0.1, -0.2]);
+    for (name, law) in all_laws() {
+        let target = if name == "functional" { [0.2, 0.5, -1.0] } else { [0.2, t, t] };
+        for eps in [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 0.0] {
+            let q = v(&[target[0], target[1] + eps, target[2] + eps]);
+            let r = law.qdot(&q, &xdot);
+            guarded(&name, &r, &format!("{eps:e} from the algorithmic singularity"));
+        }
+        let r = law.qdot(&v(&target), &xdot);
+        match name.as_str() {
+            "pseudoinverse" | "null_space" | "dls" => {
+                assert!(r.is_ok(), "{name} is regular at {target:?}: {r:?}")
+            }
+            // Finite differences put ∂G/∂q ≈ 1e-9 off, so at the default threshold the numeric law
+            // may still solve there; it must then be finite (checked above).
+            "extended_jacobian_numeric" => {}
+            _ => assert!(
+                matches!(r, Err(SolveError::Algorithmic { .. })),
+                "{name} at its algorithmic singularity {target:?}: {r:?}"
+            ),
+        }
+    }
+}
+
+/// The planar 3R's J with unit links.
+fn planar3r_jacobian(q: &[f64]) -> nalgebra::DMatrix<f64> {
+    let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    nalgebra::DMatrix::from_row_slice(
+        2,
+        3,
+        &[
+            -a.sin() - b.sin() - c.sin(),
+            -b.sin() - c.sin(),
+            -c.sin(),
+            a.cos() + b.cos() + c.cos(),
+            b.cos() + c.cos(),
+            c.cos(),
+        ],
+    )
+}
+
+/// A configuration 1e-4 from the stretched arm, and a task velocity of 1e308 along J's weak
+/// direction: the exact q̇ is about 1e308/σ_min ≈ 1e312, beyond f64.
+fn overflowing_case() -> (DVector<f64>, DVector<f64>) {
+    let q = v(&[0.2, 1e-4, -1e-4]);
+    let svd = planar3r_jacobian(q.as_slice()).svd(true, false);
+    let weakest = svd.singular_values.imin();
+    let u = svd.u.unwrap().column(weakest).into_owned();
+    (q, u * 1e308)
+}
+
+#[test]
+fn overflowing_inputs_are_errors_not_infinities() {
+    let (q, xdot) = overflowing_case();
+    for (name, law) in all_laws() {
+        let r = law.qdot(&q, &xdot);
+        guarded(&name, &r, "ẋ = 1e308 along the weak direction");
+        if name == "dls" {
+            // Damping bounds the gain along the weak direction by σ/λ² ≈ 0.04: finite and right.
+            assert!(r.is_ok(), "dls: {r:?}");
+        } else {
+            assert!(r.is_err(), "{name}: q̇ ≈ 1e312 cannot be represented: {r:?}");
+        }
+        // Huge but representable answers stay answers or errors, never infinities.
+        for x in [v(&[1e308, -1e308]), v(&[f64::MAX, f64::MAX]), v(&[1e300, 0.0])] {
+            guarded(&name, &law.qdot(&v(&[0.3, 0.9, 0.4]), &x), "a huge ẋ");
+        }
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let r = law.qdot(&v(&[0.3, bad, 0.4]), &v(&[0.1, 0.1]));
+            assert!(matches!(r, Err(SolveError::NonFinite(_))), "{name} at q2 = {bad}: {r:?}");
+            let r = law.qdot(&v(&[0.3, 0.9, 0.4]), &v(&[bad, 0.1]));
+            assert!(matches!(r, Err(SolveError::NonFinite(_))), "{name} at ẋ1 = {bad}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn the_svd_laws_report_an_overflow_as_such() {
+    use kinsym::solve::{DampedLeastSquares, NullSpaceGradient, PseudoInverse, VectorTask};
+    let f = |q: &DVector<f64>| {
+        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        v(&[a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin()])
+    };
+    let task = VectorTask::new(nalgebra::Dyn(3), nalgebra::Dyn(2), f);
+    let (q, xdot) = overflowing_case();
+    let overflow = Err(SolveError::NonFiniteResult("q̇"));
+    assert_eq!(PseudoInverse::new(task.clone()).qdot(&q, &xdot), overflow);
+    // λ = 1e-3 leaves a gain σ/(σ² + λ²) ≈ 100 along the weak direction.
+    assert_eq!(DampedLeastSquares::new(task.clone(), 1e-3).unwrap().qdot(&q, &xdot), overflow);
+    // A finite gain whose product with ∇g = (0, 2q2, 0) overflows.
+    let g = |q: &DVector<f64>| q[1] * q[1];
+    let law = NullSpaceGradient::new(task, g, f64::MAX).unwrap();
+    let r = law.qdot(&v(&[0.3, 0.9, 0.4]), &v(&[0.1, 0.0]));
+    assert_eq!(r, overflow);
+}
+
+#[test]
+fn a_constraint_that_vanishes_identically_is_reported_up_front() {
+    let mut g = Graph::new();
+    // g is the x coordinate of the tip: ∇g = first row of J, so G = ∇g·n_J = (J n_J)₁ ≡ 0.
+    let err = derivation(&mut g, "planar3r", "cos(q1) + cos(q1+q2) + cos(q1+q2+q3)").unwrap_err();
+    assert!(matches!(err, DerivationError::VanishingConstraint { ref which, .. } if which == "G"));
+    assert!(err.to_string().contains("gives G ≡ 0"), "{err}");
+    // |x|², a function of the task coordinates; symbolic lengths too.
+    let err = derivation(
+        &mut g,
+        "planar:r1,r2,r3",
+        "(r1*cos(q1) + r2*cos(q1+q2) + r3*cos(q1+q2+q3))^2 + (r1*sin(q1) + r2*sin(q1+q2) + r3*sin(q1+q2+q3))^2",
+    );
+    assert!(matches!(err, Err(DerivationError::VanishingConstraint { .. })), "{err:?}");
+    // r = 2, g the y coordinate: both components vanish, the first is named.
+    let err =
+        derivation(&mut g, "planar4r", "sin(q1) + sin(q1+q2) + sin(q1+q2+q3) + sin(q1+q2+q3+q4)")
+            .unwrap_err();
+    assert!(matches!(err, DerivationError::VanishingConstraint { ref which, .. } if which == "G1"));
+    // Close to such an objective but not one: accepted.
+    for fine in [
+        "cos(q1) + cos(q1+q2) + cos(q1+q2+q3) + 1e-6*sin(q2)^2",
+        "sin_sq(2,3)",
+        "manipulability2",
+        "cos(q1) + cos(q1+q2)",
+    ] {
+        let d = derivation(&mut g, "planar3r", fine);
+        assert!(d.is_ok(), "{fine}: {d:?}");
+    }
+    // r = 2, g = sin²q3: z2 (columns 1, 2, 4) has no q3 entry, so G2 = ∇g·z2 ≡ 0 — g fixes
+    // only one of the two directions of self-motion.
+    let err = derivation(&mut g, "planar4r", "sin(q3)^2").unwrap_err();
+    assert!(matches!(err, DerivationError::VanishingConstraint { ref which, .. } if which == "G2"));
+    assert!(err.to_string().contains("orthogonal to z2"), "{err}");
+    assert!(derivation(&mut g, "planar4r", "sin_sq(2,3,4)").is_ok());
+    // On the planar-pose task of a 4R, g = φ = q1 + … + q4 is a task coordinate.
+    let (chain, _) = Chain::preset(&mut g, "planar4r").unwrap();
+    let model = chain.model(&mut g, Task::PlanarPose).unwrap();
+    let err = Derivation::new(&mut g, model, Objective::parse("q1+q2+q3+q4").unwrap());
+    assert!(matches!(err, Err(DerivationError::VanishingConstraint { .. })), "{err:?}");
+}
+
+#[test]
+fn an_objective_that_divides_by_zero_is_reported() {
+    let mut g = Graph::new();
+    for (objective, denominator) in [
+        ("q2 + 1/(sin(q1)^2 + cos(q1)^2 - 1)", "−1 + sin²q1 + cos²q1"),
+        ("q3/(cos(2*q2) - cos(q2)^2 + sin(q2)^2)", ""),
+    ] {
+        match derivation(&mut g, "planar3r", objective) {
+            Err(DerivationError::Objective(ObjectiveError::DivisionByZero {
+                denominator: d,
+                ..
+            })) => assert!(d.contains(denominator), "{objective}: {d}"),
+            other => panic!("{objective}: {other:?}"),
+        }
+    }
+    // A denominator that vanishes only somewhere is fine.
+    assert!(derivation(&mut g, "planar3r", "q2 + 1/(2 + cos(q1))").is_ok());
+}
+
+#[test]
+fn planar_links_must_be_nonzero_and_finite() {
+    let mut g = Graph::new();
+    let err = Chain::preset(&mut g, "planar:1,0,1").unwrap_err();
+    assert_eq!(
+        err,
+        KinematicsError::ZeroLength {
+            link: 2,
+            consequence: "joints 'q2' and 'q3' would coincide".into()
+        }
+    );
+    let err = Chain::preset(&mut g, "planar:1,1,0.0").unwrap_err();
+    assert_eq!(err.to_string(), "link 3 has zero length: joint 'q3' would not move the tip");
+    for bad in ["planar:1,nan,1", "planar:1,INF,1", "planar:1,-Infinity,1"] {
+        let err = Chain::preset(&mut g, bad).unwrap_err().to_string();
+        assert!(err.contains("a robot parameter must be finite"), "{bad}: {err}");
+    }
+    // Symbols that only look alike are still parameters.
+    assert!(Chain::preset(&mut g, "planar:1,nanometre,1").is_ok());
+    // A spec names the file, line and column of the zero.
+    let spec =
+        "convention = \"planar\"\n[[joint]]\nname = \"a\"\nlength = 1\n[[joint]]\nname = \"b\"\n\
+                length = 0\n[[joint]]\nname = \"c\"\nlength = 1\n";
+    let err = Chain::from_toml_str(&mut g, spec, "z.toml").unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "z.toml:7:10: link 2 has zero length: joints 'b' and 'c' would coincide"
+    );
+    let err = Chain::from_toml_str(&mut g, "\n# only a comment\n", "e.toml").unwrap_err();
+    assert!(err.to_string().starts_with("e.toml:1:1: the spec is empty"), "{err}");
+}
+
+/// Runs `f` and fails if it takes longer than `limit` (a generous bound for a debug build).
+#[track_caller]
+fn within<T>(limit: std::time::Duration, what: &str, f: impl FnOnce() -> T) -> T {
+    let start = std::time::Instant::now();
+    let value = f();
+    assert!(start.elapsed() < limit, "{what} took {:?}", start.elapsed());
+    value
+}
+
+/// Fuzz (target `parse`, first run): powers of decimals that folded to constants of 10⁵–10⁶
+/// bits, under the old limit of 2²⁰ bits. Parsing took 23 s and 44 s in the fuzz build, and
+/// `kinsym derive` on such an objective ran for minutes or overflowed its stack.
+#[test]
+fn fuzz_parse_huge_constant_powers() {
+    use kinsym::parse::{parse, ParseErrorKind};
+    let second = std::time::Duration::from_secs(1);
+    for (text, kind) in [
+        ("777777.7777677976779777^(7112)7677976779771", ParseErrorKind::ExponentOverflow),
+        ("(qr- 22^-40^3)#-!q1)", ParseErrorKind::ExponentOverflow),
+        ("q1*777777.7777677976779777^80", ParseErrorKind::ExponentOverflow),
+        ("q1*1e4000", ParseErrorKind::ConstantTooLarge),
+        ("q1*(1e300*1e300*1e300)", ParseErrorKind::ConstantTooLarge),
+        ("1/7^300/11^300/13^300 + q1", ParseErrorKind::ConstantTooLarge),
+        ("1/3^400 + 1/5^400 + 1/7^400 + q1", ParseErrorKind::ConstantTooLarge),
+    ] {
+        let mut g = Graph::new();
+        let err = within(second, text, || parse(&mut g, text)).unwrap_err();
+        assert_eq!(err.kind, kind, "{text}");
+    }
+    // The largest constants that remain are handled in well under a second by the derivation.
+    let mut g = Graph::new();
+    let objective = "q2 + 1e300*sin(q3)^2 - 7^350*sin(q2)^2";
+    let d = within(std::time::Duration::from_secs(20), objective, || {
+        derivation(&mut g, "planar3r", objective)
+    });
+    assert!(d.is_ok(), "{d:?}");
+}
