@@ -104,7 +104,7 @@ pub enum ParseErrorKind {
     /// Nesting deeper than the parser's limit.
     TooDeep,
     /// A constant (a literal, or one that products, sums and powers fold to) of more than
-    /// [`MAX_CONSTANT_BITS`] bits.
+    /// 2048 bits, numerator and denominator together: twice the range of `f64`.
     ConstantTooLarge,
 }
 
