@@ -342,3 +342,76 @@ fn the_matrix_detects_what_it_checks() {
         "the origin line stops after plotting"
     );
 }
+
+/// `kinsym eval` on pseudo-random objective text (tokens of the syntax, valid and not, from a
+/// fixed-seed generator): it may fail, but only with exit status 1 and an `error:` line, never
+/// a panic (status 101) or a signal.
+#[test]
+fn eval_never_panics_on_random_objectives() {
+    const TOKENS: [&str; 30] = [
+        "q1",
+        "q2",
+        "q3",
+        "θ3",
+        "sin",
+        "cos",
+        "sqrt",
+        "ln",
+        "exp",
+        "abs",
+        "(",
+        ")",
+        "+",
+        "-",
+        "*",
+        "/",
+        "^",
+        "2",
+        "0",
+        "0.5",
+        "1e300",
+        "pi",
+        "manipulability2",
+        "manipulability",
+        "joint_centering",
+        "sin_sq(2,3)",
+        "max:",
+        ",",
+        " ",
+        "^-",
+    ];
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = |k: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % k as u64) as usize
+    };
+    let mut outcomes = [0usize; 2];
+    for case in 0..48 {
+        let len = 1 + next(10);
+        let text: String = (0..len).map(|_| TOKENS[next(TOKENS.len())]).collect();
+        let out = Command::new(env!("CARGO_BIN_EXE_kinsym"))
+            .args(["eval", "--robot", "planar3r", "--objective", &text, "--at", "0.3,1.2,-0.7"])
+            .env_remove("RUST_BACKTRACE")
+            .output()
+            .expect("the kinsym binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let code = out.status.code();
+        assert!(
+            matches!(code, Some(0 | 1)) && !stderr.contains("panicked"),
+            "case {case}: {text:?} exited with {code:?}: {stderr}"
+        );
+        outcomes[usize::from(code == Some(0))] += 1;
+        if code == Some(1) {
+            assert!(stderr.starts_with("error: "), "case {case}: {text:?}: {stderr}");
+        } else {
+            let v: serde_json::Value =
+                serde_json::from_slice(&out.stdout).expect("JSON on success");
+            assert!(v["qdot"].is_object(), "case {case}: {text:?}");
+        }
+    }
+    // The fixed seed exercises both outcomes.
+    eprintln!("failures, successes: {outcomes:?}");
+    assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
+}
