@@ -2,6 +2,10 @@
 //! the floor the generated solver is measured against. Written from the closed forms, not from
 //! kinsym's output: three `sin_cos`, angle sums by the addition formulas, ∂G/∂q by hand, and
 //! Cramer's rule on J_e = [J; ∂G/∂q], whose first entry of the last row is 0.
+//!
+//! Cost, counted by hand: 3 `sin_cos` and 73 arithmetic operations — 18 for the angle sums, 5
+//! for J, 26 for the last row of J_e (2 of them the factor 2 that cancels in q̇), 9 for the
+//! cofactors and det J_e, 1 division and 14 for q̇.
 
 /// (q̇, det J_e) for the task velocity ẋ.
 #[inline]

@@ -20,9 +20,10 @@ use quote::{format_ident, quote};
 
 use crate::cse::{self, Input, OpCount, Program};
 use crate::derivation::{Derivation, DerivationError};
-use crate::expr::{ExprId, Graph, SymbolId};
+use crate::expr::{ExprId, Graph, Node, SymbolId};
 use crate::kinematics::{Chain, KinematicsError, Task};
 use crate::matrix::Minors;
+use crate::number::Rational;
 use crate::objective::{Objective, ObjectiveError};
 
 /// What to generate: a robot, a task, an objective and the solver's name.
@@ -150,6 +151,42 @@ fn hadamard(graph: &mut Graph, je: &[Vec<ExprId>]) -> ExprId {
         })
         .collect();
     graph.mul(&norms)
+}
+
+/// The rational content of a row read off the top level of its entries: the gcd of the
+/// coefficients of their terms (zero for a zero row).
+fn row_content(graph: &mut Graph, row: &[ExprId]) -> Rational {
+    let mut content = Rational::ZERO;
+    for &e in row {
+        let terms: Vec<ExprId> = match graph.node(e) {
+            Node::Add(t) => t.to_vec(),
+            _ => vec![e],
+        };
+        for t in terms {
+            content = content.gcd(&graph.split_coefficient(t).0);
+        }
+    }
+    content
+}
+
+/// `k · e` with `k` multiplied into the coefficient of each top-level term, so that a content
+/// divided out leaves no multiplication behind.
+fn scale_terms(graph: &mut Graph, e: ExprId, k: &Rational) -> ExprId {
+    if k.is_one() {
+        return e;
+    }
+    let terms: Vec<ExprId> = match graph.node(e) {
+        Node::Add(t) => t.to_vec(),
+        _ => vec![e],
+    };
+    let scaled: Vec<ExprId> = terms
+        .into_iter()
+        .map(|t| {
+            let (c, rest) = graph.split_coefficient(t);
+            graph.scale_by(c.mul(k), rest)
+        })
+        .collect();
+    graph.add(&scaled)
 }
 
 /// `entries` as built or in display form (angle sums contracted, common factors out),
@@ -322,31 +359,48 @@ impl Kernels {
             if best_je.as_ref().is_none_or(|b| cost(&je_program) < cost(b)) {
                 best_je = Some(je_program);
             }
+            // q̇ is unchanged when a row of ∂G/∂q is divided by a constant, and the rows often
+            // share one (the 2 of d(sin²q)/dq): solve with the rows divided by their rational
+            // content, then scale det J_e and its bound back (one multiplication each).
+            let contents: Vec<Rational> = dg.iter().map(|row| row_content(graph, row)).collect();
+            let dg_q: Vec<Vec<ExprId>> = dg
+                .iter()
+                .zip(&contents)
+                .map(|(row, c)| match c.recip() {
+                    Some(inv) if !c.is_one() => {
+                        row.iter().map(|&e| scale_terms(graph, e, &inv)).collect()
+                    }
+                    _ => row.clone(),
+                })
+                .collect();
+            let je_q: Vec<Vec<ExprId>> = jac.iter().chain(&dg_q).cloned().collect();
+            let content =
+                contents
+                    .iter()
+                    .fold(Rational::ONE, |acc, c| if c.is_zero() { acc } else { acc.mul(c) });
             // det J_e: for r = 1 it is (−1)^(n+1) ∂G·n_J (Prop. 4.2), otherwise by minors.
-            let det = if z.len() == 1 {
-                let dot = crate::matrix::dot(graph, &dg[0], &z[0]);
+            let det_q = if z.len() == 1 {
+                let dot = crate::matrix::dot(graph, &dg_q[0], &z[0]);
                 if n % 2 == 1 {
                     dot
                 } else {
                     graph.neg(dot)
                 }
             } else {
-                crate::matrix::det(graph, &je)
+                crate::matrix::det(graph, &je_q)
             };
-            let bound = hadamard(graph, &je);
+            let bound_q = hadamard(graph, &je_q);
+            let det = graph.scale_by(content.clone(), det_q);
+            let bound = graph.scale_by(content.abs(), bound_q);
             // q̇ two ways: Cramer on J_e, or the generalised-inverse form; both branch-free.
-            let det_inv = graph.pow(det, -1).unwrap_or(det);
-            let cramer: Vec<ExprId> = cramer_numerators(graph, &je, &xd_exprs)
+            let det_inv = graph.pow(det_q, -1).unwrap_or(det_q);
+            let cramer: Vec<ExprId> = cramer_numerators(graph, &je_q, &xd_exprs)
                 .into_iter()
                 .map(|num| graph.mul(&[num, det_inv]))
                 .collect();
-            // The generalised-inverse form only for r = 1: for r > 1 it divides by det(∂G·Z),
-            // which also vanishes where the minor basis Z degenerates (the leading m×m minor
-            // of J is zero) although J_e is regular there; near that set it loses digits that
-            // Cramer on J_e keeps (1e-7 against 1e-13 at cond(J_e) ≈ 50, planar 6R).
             let mut candidates = vec![cramer];
             if z.len() == 1 {
-                candidates.push(generalized_inverse_qdot(graph, &jac, &z, &dg, &xd_exprs));
+                candidates.push(generalized_inverse_qdot(graph, &jac, &z, &dg_q, &xd_exprs));
             }
             for mut outputs in candidates {
                 outputs.push(det);

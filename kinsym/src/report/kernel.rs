@@ -11,7 +11,7 @@ pub const TASK_DIM: usize = 2;
 /// Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,
 /// or use [`Solver`], which does.
 ///
-/// Cost: 3 sin_cos, 29 add/sub, 60 mul, 1 div, 2 neg, 0 other functions (92 arithmetic ops).
+/// Cost: 3 sin_cos, 29 add/sub, 49 mul, 1 div, 2 neg, 0 other functions (81 arithmetic ops).
 #[must_use]
 #[inline]
 pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
@@ -36,19 +36,18 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
     let t9 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
     let t10 = (t9 - t5) - (2.0 * t1);
     let t11 = c12 + c123;
-    let t12 = (xdot1 * (((2.0 * t11) * t7) - (2.0 * (c123 * t10))))
-        - (xdot2 * (((2.0 * t8) * t7) + ((2.0 * s123) * t10)));
-    let t13 = -((s1 + s12) + s123);
-    let t14 = (c1 + c12) + c123;
-    let t15 = ((2.0 * ((t13 * t11) - (t14 * t8))) * t7)
-        - (2.0 * (((c123 * t13) + (s123 * t14)) * t10));
-    let t16 = 1.0 / t15;
-    let t17 = t16 * ((((2.0 * t13) * xdot2) * t7) - (2.0 * ((t14 * xdot1) * t7)));
-    let t18 = t16 * ((((2.0 * t14) * xdot1) * t10) - (2.0 * ((t13 * xdot2) * t10)));
-    let qdot1 = t16 * t12;
-    let qdot2 = t17;
-    let qdot3 = t18;
-    ([qdot1, qdot2, qdot3], t15)
+    let t12 = -((s1 + s12) + s123);
+    let t13 = (c1 + c12) + c123;
+    let t14 = (((t12 * t11) - (t13 * t8)) * t7) - (((c123 * t12) + (s123 * t13)) * t10);
+    let t15 = 1.0 / t14;
+    let t16 = t15
+        * ((xdot1 * ((t11 * t7) - (c123 * t10))) - (xdot2 * ((t8 * t7) + (s123 * t10))));
+    let t17 = t12 * xdot2;
+    let t18 = t13 * xdot1;
+    let qdot1 = t16;
+    let qdot2 = t15 * ((t17 * t7) - (t18 * t7));
+    let qdot3 = t15 * ((t18 * t10) - (t17 * t10));
+    ([qdot1, qdot2, qdot3], 2.0 * t14)
 }
 /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
 /// determinant relative: `det_je / bound` lies in [−1, 1].
@@ -76,22 +75,20 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let t9 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
     let t10 = (t9 - t5) - (2.0 * t1);
     let t11 = c12 + c123;
-    let t12 = (xdot1 * (((2.0 * t11) * t7) - (2.0 * (c123 * t10))))
-        - (xdot2 * (((2.0 * t8) * t7) + ((2.0 * s123) * t10)));
-    let t13 = -((s1 + s12) + s123);
-    let t14 = (c1 + c12) + c123;
-    let t15 = ((2.0 * ((t13 * t11) - (t14 * t8))) * t7)
-        - (2.0 * (((c123 * t13) + (s123 * t14)) * t10));
-    let t16 = 1.0 / t15;
-    let t17 = t16 * ((((2.0 * t13) * xdot2) * t7) - (2.0 * ((t14 * xdot1) * t7)));
-    let t18 = t16 * ((((2.0 * t14) * xdot1) * t10) - (2.0 * ((t13 * xdot2) * t10)));
-    let t19 = ((((t13 * t13) + (s123 * s123)) + (t8 * t8)).sqrt())
-        * ((((t11 * t11) + (t14 * t14)) + (c123 * c123)).sqrt());
-    let t20 = t19 * (((4.0 * (t7 * t7)) + (4.0 * (t10 * t10))).sqrt());
-    let qdot1 = t16 * t12;
-    let qdot2 = t17;
-    let qdot3 = t18;
-    ([qdot1, qdot2, qdot3], t15, t20)
+    let t12 = -((s1 + s12) + s123);
+    let t13 = (c1 + c12) + c123;
+    let t14 = (((t12 * t11) - (t13 * t8)) * t7) - (((c123 * t12) + (s123 * t13)) * t10);
+    let t15 = 1.0 / t14;
+    let t16 = t15
+        * ((xdot1 * ((t11 * t7) - (c123 * t10))) - (xdot2 * ((t8 * t7) + (s123 * t10))));
+    let t17 = t12 * xdot2;
+    let t18 = t13 * xdot1;
+    let t19 = 2.0 * ((((t12 * t12) + (s123 * s123)) + (t8 * t8)).sqrt());
+    let t20 = t19 * ((((t11 * t11) + (t13 * t13)) + (c123 * c123)).sqrt());
+    let qdot1 = t16;
+    let qdot2 = t15 * ((t17 * t7) - (t18 * t7));
+    let qdot3 = t15 * ((t18 * t10) - (t17 * t10));
+    ([qdot1, qdot2, qdot3], 2.0 * t14, t20 * (((t7 * t7) + (t10 * t10)).sqrt()))
 }
 /// The task Jacobian J (m rows of n entries).
 #[must_use]
