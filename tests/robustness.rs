@@ -302,3 +302,26 @@ fn fuzz_parse_huge_constant_powers() {
     });
     assert!(d.is_ok(), "{d:?}");
 }
+
+/// Fuzz (target `urdf`, first run, after 62k executions): urdf-rs quotes the offending input in
+/// its message, line breaks included, so the "one line" error of `kinsym` was several.
+#[test]
+fn fuzz_urdf_error_quoting_a_line_break() {
+    let text = include_str!("data/fuzz/urdf-multiline-error.urdf");
+    let mut g = Graph::new();
+    let err = Chain::from_urdf_str(&mut g, text, None, None).unwrap_err().to_string();
+    assert!(err.starts_with("invalid urdf: ") && err.contains("\\n"), "{err}");
+    assert!(!err.contains('\n'), "{err:?}");
+    // The same for names that hold line breaks, in every message that quotes them.
+    let names = "<robot name=\"t\"><link name=\"a&#10;b\"/></robot>";
+    let err = Chain::from_urdf_str(&mut g, names, None, Some("x\ny")).unwrap_err();
+    assert!(!err.to_string().contains('\n'), "{err:?}");
+    let err = Chain::from_toml_str(
+        &mut g,
+        "convention = \"planar\"\n[[joint]]\nlength = \"r1\\n+\"\n",
+        "t.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.starts_with("t.toml:3:") && !err.contains('\n'), "{err:?}");
+}

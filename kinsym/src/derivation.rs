@@ -18,7 +18,7 @@
 //! det J_e share their sub-minors in the DAG.
 
 use crate::expr::{ExprId, Graph};
-use crate::kinematics::TaskModel;
+use crate::kinematics::{Line, TaskModel};
 use crate::matrix::{self, Minors};
 use crate::objective::{self, Objective, ObjectiveError};
 
@@ -35,14 +35,14 @@ pub enum DerivationError {
         task_dim: usize,
     },
     /// The objective does not depend on the joints, so G ≡ 0 and J_e is singular everywhere.
-    #[error("the objective '{0}' does not depend on the joint angles: G ≡ 0 and the extended Jacobian is singular everywhere")]
+    #[error("the objective '{}' does not depend on the joint angles: G ≡ 0 and the extended Jacobian is singular everywhere", Line(.0))]
     ConstantObjective(String),
     /// G (or one of its r components) vanishes identically although g depends on the joints:
     /// ∇g is orthogonal to the null space of J (or, for r > 1, to one of its basis vectors zₖ)
     /// everywhere, so g leaves a direction of self-motion unresolved and J_e is singular
     /// everywhere. It happens when g is a function of the task coordinates alone, or for
     /// r > 1 when g involves too few joints (sin²q3 on a 4R).
-    #[error("the objective '{objective}' gives {which} ≡ 0: {reason}, so g leaves a direction of self-motion unresolved and the extended Jacobian is singular everywhere")]
+    #[error("the objective '{}' gives {which} ≡ 0: {reason}, so g leaves a direction of self-motion unresolved and the extended Jacobian is singular everywhere", Line(.objective))]
     VanishingConstraint {
         /// The objective as written.
         objective: String,

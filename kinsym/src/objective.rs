@@ -11,7 +11,7 @@
 //! chooses the sign of the gradient for the null-space law.
 
 use crate::expr::{ExprId, Graph};
-use crate::kinematics::TaskModel;
+use crate::kinematics::{Line, TaskModel};
 use crate::matrix::Minors;
 use crate::parse::{self, ParseError, Resolution};
 
@@ -46,10 +46,10 @@ pub enum ObjectiveError {
     #[error("empty objective")]
     Empty,
     /// `sin_sq(...)` has a malformed joint list.
-    #[error("sin_sq expects a list of joint numbers such as sin_sq(2,3), got '{0}'")]
+    #[error("sin_sq expects a list of joint numbers such as sin_sq(2,3), got '{}'", Line(.0))]
     SinSqList(String),
     /// A joint number or joint name beyond the robot's joints.
-    #[error("joint {joint} does not exist: the robot has {dof} joints (q1…q{dof})")]
+    #[error("joint {} does not exist: the robot has {dof} joints (q1…q{dof})", Line(.joint))]
     NoSuchJoint {
         /// The joint as written.
         joint: String,
@@ -57,7 +57,7 @@ pub enum ObjectiveError {
         dof: usize,
     },
     /// A denominator simplifies to zero, so the objective is defined nowhere.
-    #[error("the objective '{objective}' divides by zero: its denominator {denominator} simplifies to 0")]
+    #[error("the objective '{}' divides by zero: its denominator {denominator} simplifies to 0", Line(.objective))]
     DivisionByZero {
         /// The objective as written.
         objective: String,

@@ -73,6 +73,12 @@ const URDF_TWO_PARENTS: &str = r#"<robot name="t">
   <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
 </robot>"#;
 
+const URDF_NEWLINE_NAMES: &str = r#"<robot name="t">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j&#10;1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <joint name="j&#10;1" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
+</robot>"#;
+
 /// The URDF rows' documents, written by [`urdf`] (a `const` cannot call `replace`).
 fn urdf(xyz: &str, j2: &str) -> String {
     URDF_TEMPLATE.replace("XYZ", xyz).replace("J2", j2)
@@ -128,6 +134,10 @@ fn rows() -> Vec<Row> {
         row("NaN parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=nan"], &[], "--param: r1 = nan is not finite"),
         row("malformed parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1"], &[], "expected NAME=VALUE"),
         row("unbound parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3"], &[], "--param"),
+        // Line breaks in quoted input stay escaped on the one line.
+        row("line break in a constant objective", &["derive", "--robot", "planar3r", "--objective", "5 +\n 1"], &[], "the objective '5 +\\n 1' does not depend"),
+        row("line break in a joint value", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2\nx,0.3"], &[], "--at: '0.2\\nx' is not a number"),
+        row("line break in a URDF joint name", &["derive", "--robot", "nl.urdf", "--objective", OBJ], &[("nl.urdf", URDF_NEWLINE_NAMES)], "duplicate joint name 'j\\n1'"),
         // Paths and simulation options.
         row("path outside the workspace", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:5,0,0.5"], &[], "the start of the path is not reached"),
         row("--cycles 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "0"], &[], "--cycles must be at least 1"),

@@ -11,7 +11,7 @@ use std::fmt;
 #[non_exhaustive]
 pub enum KinematicsError {
     /// A TOML spec is malformed; the location is 1-based, the column counted in characters.
-    #[error("{file}:{line}:{column}: {message}")]
+    #[error("{}:{line}:{column}: {}", Line(.file), Line(.message))]
     Spec {
         /// The file name as given by the caller.
         file: String,
@@ -23,7 +23,7 @@ pub enum KinematicsError {
         message: String,
     },
     /// A file could not be read.
-    #[error("{path}: {message}")]
+    #[error("{}: {}", Line(.path), Line(.message))]
     Io {
         /// The path as given.
         path: String,
@@ -31,10 +31,10 @@ pub enum KinematicsError {
         message: String,
     },
     /// The URDF text is not well-formed XML or not a valid URDF document.
-    #[error("invalid urdf: {0}")]
+    #[error("invalid urdf: {}", Line(.0))]
     Urdf(String),
     /// A link name that the URDF does not define (as base, tip, or a joint's parent or child).
-    #[error("unknown link '{link}'{}", Context(.context))]
+    #[error("unknown link '{}'{}", Line(.link), Context(.context))]
     UnknownLink {
         /// The link name.
         link: String,
@@ -42,7 +42,7 @@ pub enum KinematicsError {
         context: String,
     },
     /// The tip is not a descendant of the base.
-    #[error("link '{tip}' is not reachable from link '{base}'")]
+    #[error("link '{}' is not reachable from link '{}'", Line(.tip), Line(.base))]
     Unreachable {
         /// The base link.
         base: String,
@@ -50,7 +50,7 @@ pub enum KinematicsError {
         tip: String,
     },
     /// A link is the child of two joints, so the links do not form a tree.
-    #[error("link '{link}' has two parent joints, '{first}' and '{second}'")]
+    #[error("link '{}' has two parent joints, '{}' and '{}'", Line(.link), Line(.first), Line(.second))]
     TwoParents {
         /// The link.
         link: String,
@@ -60,19 +60,19 @@ pub enum KinematicsError {
         second: String,
     },
     /// Following parent joints from a link comes back to it.
-    #[error("the links form a cycle through link '{link}'")]
+    #[error("the links form a cycle through link '{}'", Line(.link))]
     Cycle {
         /// A link on the cycle.
         link: String,
     },
     /// No base link was given and the URDF has several root links.
-    #[error("several root links ({roots}); choose a base link")]
+    #[error("several root links ({}); choose a base link", Line(.roots))]
     AmbiguousBase {
         /// The root links, comma-separated.
         roots: String,
     },
     /// No tip link was given and several leaf links hang below the base.
-    #[error("several tip links below link '{base}' ({tips}); choose a tip link")]
+    #[error("several tip links below link '{}' ({}); choose a tip link", Line(.base), Line(.tips))]
     AmbiguousTip {
         /// The base link.
         base: String,
@@ -80,10 +80,10 @@ pub enum KinematicsError {
         tips: String,
     },
     /// Two joints have the same name.
-    #[error("duplicate joint name '{0}'")]
+    #[error("duplicate joint name '{}'", Line(.0))]
     DuplicateJoint(String),
     /// A joint type that a serial chain of revolute and prismatic joints cannot hold.
-    #[error("joint '{joint}' has unsupported type '{kind}'")]
+    #[error("joint '{}' has unsupported type '{}'", Line(.joint), Line(.kind))]
     UnsupportedJoint {
         /// The joint name.
         joint: String,
@@ -91,14 +91,14 @@ pub enum KinematicsError {
         kind: String,
     },
     /// A joint axis of zero length.
-    #[error("joint '{joint}' has a zero axis")]
+    #[error("joint '{}' has a zero axis", Line(.joint))]
     ZeroAxis {
         /// The joint name.
         joint: String,
     },
     /// A planar link of length exactly zero: two joints coincide, or the last one does not
     /// move the tip, so the chain is not the arm it describes.
-    #[error("link {link} has zero length: {consequence}")]
+    #[error("link {link} has zero length: {}", Line(.consequence))]
     ZeroLength {
         /// The link (1-based), the one after joint `link`.
         link: usize,
@@ -109,7 +109,7 @@ pub enum KinematicsError {
     #[error("the chain has no joints")]
     NoJoints,
     /// A number that must be finite is not.
-    #[error("{what} must be finite, found {value}")]
+    #[error("{} must be finite, found {value}", Line(.what))]
     NonFinite {
         /// What the number is, e.g. `origin xyz of joint 'j2'`.
         what: String,
@@ -117,7 +117,7 @@ pub enum KinematicsError {
         value: String,
     },
     /// A robot parameter that is not a valid expression, or a limit that is not a constant.
-    #[error("invalid {what} '{text}': {message}")]
+    #[error("invalid {} '{}': {}", Line(.what), Line(.text), Line(.message))]
     BadParameter {
         /// What the parameter is, e.g. `link length`.
         what: String,
@@ -127,7 +127,7 @@ pub enum KinematicsError {
         message: String,
     },
     /// A robot name that is neither a preset, a `.toml` nor a `.urdf` path.
-    #[error("unknown robot '{name}'; known presets: {known}")]
+    #[error("unknown robot '{}'; known presets: {known}", Line(.name))]
     UnknownPreset {
         /// The name given.
         name: String,
@@ -135,13 +135,13 @@ pub enum KinematicsError {
         known: String,
     },
     /// Base or tip links were given for a robot that is not a URDF file.
-    #[error("base and tip links apply only to urdf robots, not to '{robot}'")]
+    #[error("base and tip links apply only to urdf robots, not to '{}'", Line(.robot))]
     LinksWithoutUrdf {
         /// The robot given.
         robot: String,
     },
     /// The chain cannot perform the task.
-    #[error("task '{task}' {reason}")]
+    #[error("task '{task}' {}", Line(.reason))]
     UnsupportedTask {
         /// The task's name.
         task: &'static str,
@@ -149,6 +149,23 @@ pub enum KinematicsError {
         /// is not`.
         reason: String,
     },
+}
+
+/// Text from a file or the command line, shown on one line: line breaks and other control
+/// characters as escapes (`\n`), so that every message stays the single line it promises.
+pub(crate) struct Line<'a>(pub(crate) &'a str);
+
+impl fmt::Display for Line<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for c in self.0.chars() {
+            if c.is_control() {
+                write!(f, "{}", c.escape_debug())?;
+            } else {
+                write!(f, "{c}")?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Formats a non-empty context as ` (context)`.
@@ -159,7 +176,7 @@ impl fmt::Display for Context<'_> {
         if self.0.is_empty() {
             Ok(())
         } else {
-            write!(f, " ({})", self.0)
+            write!(f, " ({})", Line(self.0))
         }
     }
 }
@@ -207,6 +224,19 @@ mod tests {
         // 'θ' takes two bytes, so byte 10 is the fourth character of line 2.
         assert_eq!(line_column(text, 10), (2, 4));
         assert_eq!(line_column(text, 999), (3, 1));
+    }
+
+    #[test]
+    fn messages_stay_on_one_line() {
+        // Found by the urdf fuzz target: urdf-rs quotes the offending input, newlines included.
+        let e = KinematicsError::Urdf("expected 3 found 2 for [0 1.5707></joint>\n  <joint".into());
+        assert_eq!(
+            e.to_string(),
+            "invalid urdf: expected 3 found 2 for [0 1.5707></joint>\\n  <joint"
+        );
+        let e = KinematicsError::DuplicateJoint("a\r\tb\u{7}".into());
+        assert_eq!(e.to_string(), "duplicate joint name 'a\\r\\tb\\u{7}'");
+        assert!(!e.to_string().contains('\n'));
     }
 
     #[test]

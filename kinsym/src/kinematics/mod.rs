@@ -37,6 +37,7 @@ mod urdf;
 pub use chain::{Chain, Element, Joint};
 pub use dh::{DhConvention, DhRow};
 pub use error::KinematicsError;
+pub(crate) use error::Line;
 pub use presets::PRESET_NAMES;
 pub use transform::{sin_cos, Transform, Vec3};
 

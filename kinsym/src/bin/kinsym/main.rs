@@ -172,12 +172,29 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
+/// A message with its control characters (line breaks quoted from the input) escaped, except
+/// for the caret rendering of an objective's syntax error, whose last line underlines the
+/// offending text and is meant to be read below it.
+fn escaped(text: &str) -> String {
+    let caret = text.contains('\n')
+        && text.lines().last().is_some_and(|l| {
+            let l = l.trim();
+            !l.is_empty() && l.chars().all(|c| c == '^')
+        });
+    if caret {
+        return text.to_owned();
+    }
+    text.chars()
+        .map(|c| if c.is_control() { c.escape_debug().to_string() } else { c.to_string() })
+        .collect()
+}
+
 /// The error and its causes on one line, `context: cause: …`, leaving out a cause whose text
 /// the line already holds (errors that quote their source in their own message).
 fn one_line(err: &anyhow::Error) -> String {
     let mut line = String::new();
     for cause in err.chain() {
-        let text = cause.to_string();
+        let text = escaped(&cause.to_string());
         if line.contains(&text) {
             continue;
         }
