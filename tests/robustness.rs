@@ -325,3 +325,34 @@ fn fuzz_urdf_error_quoting_a_line_break() {
     .to_string();
     assert!(err.starts_with("t.toml:3:") && !err.contains('\n'), "{err:?}");
 }
+
+#[test]
+fn a_path_leaving_the_workspace_is_found_before_the_run() {
+    use kinsym::solve::SymbolicModel;
+    use kinsym::trajectory::{check_reach, initial_configuration, Ellipse, Path, Polyline};
+    let mut g = Graph::new();
+    let d = derivation(&mut g, "planar3r", "sin_sq(2,3)").unwrap();
+    let model = SymbolicModel::new(&g, &d, &[]).unwrap();
+    let tau = std::f64::consts::TAU;
+    // Along the x axis from 1.5 to 4 in one period: the reach (3) is crossed at t = 0.6·2π.
+    let line = Polyline::segment(&[1.5, 0.0], &[4.0, 0.0], tau).unwrap();
+    let start = initial_configuration(&model, &line.sample(0.0).0, &v(&[0.5, 0.5, 0.5])).unwrap();
+    match check_reach(&model, &line, &start.q, 64) {
+        Err(kinsym::trajectory::TrajectoryError::OutOfReach { time, distance }) => {
+            let crossing = 0.6 * tau;
+            assert!(time > crossing && time <= crossing + tau / 64.0, "t = {time}");
+            // x(t) − 3 at the first sample past the boundary.
+            let expected = 1.5 + 2.5 * time / tau - 3.0;
+            assert!((distance - expected).abs() < 1e-6, "{distance} vs {expected}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Inside, and touching the boundary at one point: reached everywhere.
+    for (centre, radius) in [(1.5, 0.5), (2.5, 0.5), (0.0, 2.0)] {
+        let circle = Ellipse::circle(&[centre, 0.0], radius, tau).unwrap();
+        let guess = v(&[0.3, 1.0, 0.6]);
+        let start = initial_configuration(&model, &circle.sample(0.0).0, &guess).unwrap();
+        let r = check_reach(&model, &circle, &start.q, 64);
+        assert!(r.is_ok(), "circle at {centre} of radius {radius}: {r:?}");
+    }
+}

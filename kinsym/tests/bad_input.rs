@@ -140,6 +140,7 @@ fn rows() -> Vec<Row> {
         row("line break in a URDF joint name", &["derive", "--robot", "nl.urdf", "--objective", OBJ], &[("nl.urdf", URDF_NEWLINE_NAMES)], "duplicate joint name 'j\\n1'"),
         // Paths and simulation options.
         row("path outside the workspace", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:5,0,0.5"], &[], "the start of the path is not reached"),
+        row("path leaving the workspace", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "line:1.5,0,4,0"], &[], "--path line:1.5,0,4,0: the path leaves the workspace at t = 3.8"),
         row("--cycles 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "0"], &[], "--cycles must be at least 1"),
         row("--period 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--period", "0"], &[], "--period must be finite and positive"),
         row("--tolerance NaN", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--tolerance", "NaN"], &[], "--tolerance must be finite and positive"),

@@ -23,6 +23,7 @@ mod figure;
 mod initial;
 mod integrate;
 mod path;
+mod reach;
 mod simulate;
 
 #[cfg(feature = "cli")]
@@ -30,6 +31,7 @@ pub use figure::{arm_points, figure};
 pub use initial::{initial_configuration, initial_configuration_with, NewtonOptions, Start};
 pub use integrate::Integrator;
 pub use path::{Constant, Ellipse, FnPath, Lissajous, OrientationCone, Path, Polyline, PosePath};
+pub use reach::{check_reach, closest_configuration};
 pub use simulate::{
     closure_error, simulate, simulate_with_progress, LimitPolicy, LimitViolation, Metrics, Options,
     Run, Sample,
@@ -89,6 +91,15 @@ pub enum TrajectoryError {
         distance: f64,
         /// Newton iterations.
         iterations: usize,
+    },
+    /// A point of the path is outside the workspace: the closest configuration found, following
+    /// the path from its start, is `distance` away from it ([`check_reach`]).
+    #[error("the path leaves the workspace at t = {time:.6}: the closest configuration found is {distance:.3e} away from its point there")]
+    OutOfReach {
+        /// The time of the first point not reached.
+        time: f64,
+        /// The task-space distance left.
+        distance: f64,
     },
     /// Newton reached the task point but not G = 0.
     #[error("the initial configuration did not converge: residual {residual:.3e} after {iterations} iterations; try another initial guess")]

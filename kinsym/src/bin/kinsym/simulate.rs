@@ -22,8 +22,8 @@ use kinsym::kinematics::{Chain, JointKind};
 use kinsym::objective::Objective;
 use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind, TaskPoint};
 use kinsym::trajectory::{
-    initial_configuration, simulate_with_progress, Constant, Ellipse, Integrator, LimitPolicy,
-    Lissajous, Options, OrientationCone, Path, Polyline, PosePath, Run,
+    check_reach, initial_configuration, simulate_with_progress, Constant, Ellipse, Integrator,
+    LimitPolicy, Lissajous, Options, OrientationCone, Path, Polyline, PosePath, Run,
 };
 use nalgebra::{DVector, Matrix3, Vector3};
 use rayon::prelude::*;
@@ -313,6 +313,9 @@ fn text_table(outcomes: &[Outcome]) -> String {
     s
 }
 
+/// The points per cycle at which the path is checked to lie in the workspace.
+const REACH_SAMPLES: usize = 64;
+
 /// How close (in radians, per joint) a trajectory may pass to a branch crossing before it is
 /// warned about: within this, one integration step can jump to the other branch.
 const CROSSING_RADIUS: f64 = 0.05;
@@ -426,6 +429,9 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let (x0, _) = path.sample(0.0);
     let start = initial_configuration(model, &x0, &guess)
         .with_context(|| format!("the initial configuration for the start of {}", args.path))?;
+    // A path that leaves the workspace is reported before any law runs into it.
+    check_reach(model, &*path, &start.q, REACH_SAMPLES)
+        .with_context(|| format!("--path {}", args.path))?;
     // Newton finds an extremum of g on the fibre, which may be of the other kind.
     let extremum = match start.curvature {
         Some(c) if c < 0.0 => format!(", a maximum of g on its fibre (d²g/ds² = {c:.3e})"),
