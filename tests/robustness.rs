@@ -356,3 +356,43 @@ fn a_path_leaving_the_workspace_is_found_before_the_run() {
         assert!(r.is_ok(), "circle at {centre} of radius {radius}: {r:?}");
     }
 }
+
+/// Fuzz (target `simplify_parse`, first run): the normal form raised powers by n successive
+/// multiplications, so `6/r^666951939` took 407 s to simplify in a debug build (a timeout
+/// under the fuzzer) and `sin(41)^22*s` 11 s; now by squaring, with exponents bounded.
+#[test]
+fn fuzz_simplify_large_powers() {
+    use kinsym::simplify::{self, SimplifyError};
+    let second = std::time::Duration::from_secs(5);
+    for (text, printed) in
+        [("6/ r^666951939", Some("6/r^666951939")), ("r^2147483647", Some("r^2147483647"))]
+    {
+        let mut g = Graph::new();
+        let e = kinsym::parse::parse(&mut g, text).unwrap();
+        let s = within(second, text, || simplify::simplify_with_limit(&mut g, e, 2_000)).unwrap();
+        assert_eq!(Some(kinsym::print::plain(&g, s).as_str()), printed, "{text}");
+    }
+    for text in ["sin(41)^22*s", "sin(40)^22*-i", "(1 + sin(q1))^3000", "cos(q1)^2000000000"] {
+        let mut g = Graph::new();
+        let e = kinsym::parse::parse(&mut g, text).unwrap();
+        let r = within(second, text, || simplify::simplify_with_limit(&mut g, e, 2_000));
+        assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{text}: {r:?}");
+    }
+    // Exponents that would leave i32 in the normal form are an error, not an overflow.
+    let mut g = Graph::new();
+    let e = kinsym::parse::parse(&mut g, "(q1 + 1/q1)^2 * q1^2147483647").unwrap();
+    let r = within(second, "exponent overflow", || simplify::simplify_with_limit(&mut g, e, 2_000));
+    assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
+    // Squaring gives the normal form that repeated multiplication gives: the product of seven
+    // factors that differ in structure (k·(sin² + cos² − 1) = 0 added) but not in value is
+    // multiplied out factor by factor.
+    let mut g = Graph::new();
+    let a = kinsym::parse::parse(&mut g, "(q1 + sin(q2) - cos(q2)^3/2)^7").unwrap();
+    let factors: Vec<String> = (1..=7)
+        .map(|k| format!("(q1 + sin(q2) - cos(q2)^3/2 + {k}*(sin(q3)^2 + cos(q3)^2 - 1))"))
+        .collect();
+    let b = kinsym::parse::parse(&mut g, &factors.join("*")).unwrap();
+    assert_ne!(a, b);
+    let (sa, sb) = (simplify::simplify(&mut g, a).unwrap(), simplify::simplify(&mut g, b).unwrap());
+    assert_eq!(sa, sb);
+}

@@ -42,6 +42,15 @@ pub(crate) enum Var {
 /// Multiples of an angle beyond this are not expanded (the expansion has ~k² terms).
 const MAX_MULTIPLE: i64 = 64;
 
+/// The largest |exponent| in `p` (0 for a constant), widened so that sums cannot overflow.
+fn max_exponent(p: &Poly) -> i64 {
+    p.terms()
+        .iter()
+        .flat_map(|(m, _)| m.pairs().iter().map(|&(_, e)| i64::from(e).abs()))
+        .max()
+        .unwrap_or(0)
+}
+
 /// One normal-form computation over a graph.
 pub(crate) struct Canon<'g> {
     pub(crate) graph: &'g mut Graph,
@@ -152,13 +161,31 @@ impl<'g> Canon<'g> {
         if a.len().saturating_mul(b.len()) > self.term_limit.saturating_mul(4) {
             return Err(SimplifyError::TooLarge { terms: a.len() * b.len() });
         }
+        // Exponents are i32: a product whose exponents could leave that range is too large.
+        if max_exponent(a) + max_exponent(b) > i64::from(i32::MAX) {
+            return Err(SimplifyError::TooLarge { terms: a.len().max(b.len()) });
+        }
         self.reduce(&a.mul(b))
     }
 
+    /// `base^n` by repeated squaring, each product reduced and bounded like [`Canon::mul`]
+    /// (the normal form of a product does not depend on how it is grouped). A loop of n
+    /// multiplications took minutes for `r^666951939` (fuzz: `simplify_parse`).
     fn pow(&mut self, base: &Poly, n: u32) -> Result<Poly, SimplifyError> {
+        if max_exponent(base).saturating_mul(i64::from(n)) > i64::from(i32::MAX) {
+            return Err(SimplifyError::TooLarge { terms: base.len() });
+        }
         let mut result = Poly::one();
-        for _ in 0..n {
-            result = self.mul(&result, base)?;
+        let mut square = base.clone();
+        let mut e = n;
+        while e > 0 {
+            if e & 1 == 1 {
+                result = self.mul(&result, &square)?;
+            }
+            e >>= 1;
+            if e > 0 {
+                square = self.mul(&square, &square)?;
+            }
         }
         Ok(result)
     }
@@ -201,9 +228,9 @@ impl<'g> Canon<'g> {
                     // cos^e a = cos^(e mod 2) a · (1 − sin² a)^(e div 2)
                     let (s, _) = self.trig_pair(angle);
                     let rest = m.without(v).mul(&Monomial::var(v, e % 2));
-                    let one_minus_s2 = Poly::one()
-                        .sub(&Poly::term(Monomial::var(s, 2), Rational::ONE))
-                        .pow((e / 2) as u32);
+                    let one_minus_s2 =
+                        Poly::one().sub(&Poly::term(Monomial::var(s, 2), Rational::ONE));
+                    let one_minus_s2 = self.pow(&one_minus_s2, (e / 2) as u32)?;
                     return Ok(Some(one_minus_s2.mul_term(&rest, &Rational::ONE)));
                 }
                 Var::Sqrt(u_expr) if !(-1..=1).contains(&e) => {
@@ -212,14 +239,14 @@ impl<'g> Canon<'g> {
                     let k = e / 2;
                     let base = if k < 0 { self.invert(&u, u_expr)? } else { u };
                     let rest = m.without(v).mul(&Monomial::var(v, e % 2));
-                    return Ok(Some(base.pow(k.unsigned_abs()).mul_term(&rest, &Rational::ONE)));
+                    let power = self.pow(&base, k.unsigned_abs())?;
+                    return Ok(Some(power.mul_term(&rest, &Rational::ONE)));
                 }
                 Var::Inv(_) if e < 0 => {
                     // (1/P)^e for e < 0 is P^|e|.
                     let p = self.aux[&v].clone();
-                    return Ok(Some(
-                        p.pow(e.unsigned_abs()).mul_term(&m.without(v), &Rational::ONE),
-                    ));
+                    let power = self.pow(&p, e.unsigned_abs())?;
+                    return Ok(Some(power.mul_term(&m.without(v), &Rational::ONE)));
                 }
                 _ => {}
             }
