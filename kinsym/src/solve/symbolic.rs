@@ -296,7 +296,16 @@ impl GeneralizedInverse {
             *yi /= s;
         }
         let particular = v_t.tr_mul(&y); // J⁺ẋ, (3.2)
-        let dgz = &e.constraint_grad * &e.null_space; // r×r; ∂G·n_J for r = 1
+                                         // The null-space directions: n_J for r = 1, as in (5.2). For r > 1 the minor basis Z
+                                         // degenerates where the leading m×m minor of J vanishes although J_e is regular there
+                                         // (∂G·Z is then singular and loses digits nearby), so an orthonormal basis of null(J)
+                                         // is used instead: the null-space component Z·w does not depend on the basis.
+        let basis = if e.null_space.ncols() == 1 {
+            e.null_space.clone()
+        } else {
+            orthonormal_null_space(&e.jacobian)?
+        };
+        let dgz = &e.constraint_grad * &basis; // r×r; ∂G·n_J for r = 1
         let mut w = DVector::from_column_slice(rows) - &e.constraint_grad * &particular;
         let mut a = dgz.clone();
         let det = lu_solve_in_place(&mut a, &mut w);
@@ -304,7 +313,7 @@ impl GeneralizedInverse {
             return Err(SolveError::Algorithmic { det: e.det_je });
         }
         // (5.2): the null-space component is −v·n_J, v from (5.3).
-        let qdot = particular + &e.null_space * w;
+        let qdot = particular + &basis * w;
         if qdot.iter().all(|v| v.is_finite()) {
             Ok(to_output(q, &qdot))
         } else {
@@ -314,6 +323,21 @@ impl GeneralizedInverse {
 }
 
 symbolic_law!(GeneralizedInverse, "generalized_inverse");
+
+/// An orthonormal basis of the null space of the m×n matrix `j` (n − m columns, J of full rank):
+/// the right singular vectors of the smallest singular values of J padded to n×n with zero rows.
+fn orthonormal_null_space(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
+    let (m, n) = j.shape();
+    let mut padded = DMatrix::zeros(n, n);
+    padded.rows_mut(0, m).copy_from(j);
+    let svd = padded.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return Err(SolveError::Dimension("the SVD of J lacks its vectors".into()));
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+    Ok(DMatrix::from_fn(n, n - m, |i, k| v_t[(order[k], i)]))
+}
 
 /// The symbolic derivation as a [`Model`]: J, G, ∂G/∂q and det J_e from their expressions on
 /// one tape, the task point from the tip pose compiled to another.
@@ -385,6 +409,47 @@ mod tests {
         let m = chain.model(&mut g, task).unwrap();
         let d = Derivation::new(&mut g, m, Objective::parse(objective).unwrap()).unwrap();
         SymbolicModel::new(&g, &d, &[]).unwrap()
+    }
+
+    /// For r > 1 the generalised inverse must not inherit the minor basis' degeneracy: on a
+    /// planar 6R (r = 4) it agrees with the LU solve of J_e to cond(J_e)·1e-13 everywhere J_e is
+    /// regular. With the minor basis it lost 6 digits at cond(J_e) ≈ 50.
+    #[test]
+    fn generalized_inverse_is_accurate_for_r_above_one() {
+        let sm = model("planar:1,1,1,1,1,1", "sin_sq(2,3,4,5,6)");
+        let (ej, gi) = (ExtendedJacobian::new(&sm), GeneralizedInverse::new(&sm));
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
+        };
+        let mut compared = 0;
+        for _ in 0..3000 {
+            let q = DVector::from_fn(6, |_, _| next());
+            let xdot = DVector::from_vec(vec![0.3, -0.2]);
+            let (Ok(a), Ok(b)) = (ej.qdot(&q, &xdot), gi.qdot(&q, &xdot)) else { continue };
+            let e = evaluate(&sm.compiled, q.as_slice(), xdot.as_slice()).unwrap();
+            let sv = e.extended_jacobian.clone().singular_values();
+            let cond = sv.max() / sv.min();
+            // Both solves are backward stable: their difference is a few cond·ε.
+            let gap = (&a - &b).amax() / a.amax().max(1.0);
+            assert!(gap < 1e-13 * cond.max(1.0) * 10.0, "gap {gap:e} at cond {cond:e}, q = {q}");
+            compared += 1;
+        }
+        assert!(compared > 2000, "only {compared} regular samples");
+        // On the set where the minor basis degenerates (the tip on the line of link 1) and next
+        // to it, J_e is well conditioned (cond ≈ 32): the minor basis made this law report an
+        // algorithmic singularity exactly there and lose 7 digits at 1e-9 from it.
+        for eps in [0.0, 1e-9, 1e-6, 1e-3] {
+            let q = DVector::from_vec(vec![0.0, 1.0 + eps, -2.0, 1.0, 0.5, -1.0]);
+            let xdot = DVector::from_vec(vec![0.3, -0.2]);
+            let a = ej.qdot(&q, &xdot).unwrap();
+            let b = gi.qdot(&q, &xdot).unwrap_or_else(|err| panic!("eps {eps:e}: {err}"));
+            let gap = (&a - &b).amax() / a.amax();
+            assert!(gap < 1e-12, "eps {eps:e}: gap {gap:e}");
+        }
     }
 
     #[test]
