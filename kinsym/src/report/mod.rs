@@ -590,19 +590,26 @@ fn section_speed(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
             ring.push((q, x, qv, xv));
         }
     }
-    // Best of five rounds of CALLS calls: the least disturbed by other work on the machine.
+    // Best of five rounds, the least disturbed by other work on the machine; each round makes up
+    // to CALLS calls, fewer for slow solvers so that a round lasts about 20 ms.
     const CALLS: usize = 20_000;
     let time = |f: &mut dyn FnMut(usize) -> f64| {
+        let start = std::time::Instant::now();
+        let mut sink = 0.0;
+        for k in 0..64 {
+            sink += f(black_box(k % ring.len()));
+        }
+        let per_call = start.elapsed().as_secs_f64() / 64.0;
+        let calls = ((0.02 / per_call.max(1e-9)) as usize).clamp(256, CALLS);
         let mut best = f64::INFINITY;
         for _ in 0..5 {
             let start = std::time::Instant::now();
-            let mut sink = 0.0;
-            for k in 0..CALLS {
+            for k in 0..calls {
                 sink += f(black_box(k % ring.len()));
             }
-            black_box(sink);
-            best = best.min(start.elapsed().as_secs_f64() / CALLS as f64);
+            best = best.min(start.elapsed().as_secs_f64() / calls as f64);
         }
+        black_box(sink);
         best
     };
     let t_kernel = time(&mut |k| {
@@ -648,8 +655,8 @@ fn section_speed(graph: &mut Graph, findings: &mut Vec<String>) -> Result<Sectio
     let (vs_numeric, vs_svd) = (ratio("ExtendedJacobianNumeric"), ratio("PseudoInverse"));
     let mut sec = Section::new("Speed: generated against numeric solvers (indicative)");
     sec.para(format!(
-        "A short timing loop run by this command: the best of five rounds of {CALLS} calls on 64 \
-         random non-singular configurations, one core, so indicative only; the criterion benches \
+        "A short timing loop run by this command: the best of five rounds of up to {CALLS} calls \
+         (about 20 ms a round) on 64 random non-singular configurations, one core, so indicative only; the criterion benches \
          (`cargo bench --bench solvers`, BENCHMARKS.md) are the reference. The compiled kernel is \
          the emitter's output for this robot and objective ({}), built into the kinsym binary; on \
          the same inputs it agrees with the symbolic derivation evaluated on kinsym's tape to \
