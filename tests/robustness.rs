@@ -396,3 +396,23 @@ fn fuzz_simplify_large_powers() {
     let (sa, sb) = (simplify::simplify(&mut g, a).unwrap(), simplify::simplify(&mut g, b).unwrap());
     assert_eq!(sa, sb);
 }
+
+/// Found while reducing a `simplify_parse` timeout: shared subexpressions written out at each
+/// use make a small DAG print as megabytes (`tan(x)` is `sin(x)/cos(x)`, so ten nested `tan`s
+/// printed 39 MB in 9 s from `kinsym derive`). Such closed forms are now shown by size.
+#[test]
+fn derive_output_stays_bounded_for_nested_functions() {
+    let mut objective = "q1".to_owned();
+    for _ in 0..10 {
+        objective = format!("tan({objective})");
+    }
+    let mut g = Graph::new();
+    let d = derivation(&mut g, "planar3r", &objective).unwrap();
+    let text = within(std::time::Duration::from_secs(20), "derive", || {
+        kinsym::show::derivation(&mut g, &d, "planar3r", kinsym::show::Format::Text)
+    });
+    assert!(text.len() < 2_000_000, "{} bytes", text.len());
+    assert!(text.contains("prints as more than"), "the large rows say why");
+    // The small rows are still closed forms.
+    assert!(text.contains("n_J₁ = sin q3"), "{}", &text[..text.len().min(2000)]);
+}

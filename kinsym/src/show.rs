@@ -1,7 +1,8 @@
 //! Closed forms of a derivation for people and programs (`kinsym derive`).
 //!
 //! Every quantity is brought to display form (angle sums contracted, common factors out) within
-//! a term budget; a quantity whose expansion exceeds the budget is shown as a let-form listing
+//! a term budget; a quantity whose expansion exceeds the budget (or whose closed form would
+//! print as more than a node budget, shared subexpressions written out) is shown as a listing
 //! of its DAG instead, so a 7-joint derivation prints in bounded time and space. Text and LaTeX
 //! are for reading and snapshots; JSON carries plain (parseable) strings for tools.
 
@@ -39,11 +40,27 @@ enum Shown {
     Large(usize),
 }
 
+/// Closed forms that would print as more nodes than this (shared subexpressions written out at
+/// every use) are shown as a listing too: `tan(tan(…(q1)))` ten deep has a small expansion but
+/// printed as 39 MB.
+pub const DISPLAY_NODE_BUDGET: usize = 100_000;
+
 fn shown(graph: &mut Graph, e: ExprId) -> Shown {
     match simplify::display_with_limit(graph, e, DISPLAY_TERM_BUDGET) {
-        Ok(d) => Shown::Closed(d),
-        Err(_) => Shown::Large(graph.dag_size(&[e])),
+        Ok(d) if tree_size(graph, d, DISPLAY_NODE_BUDGET) < DISPLAY_NODE_BUDGET => Shown::Closed(d),
+        _ => Shown::Large(graph.dag_size(&[e])),
     }
+}
+
+/// The number of nodes of `e` written out as a tree, saturating at `cap`.
+fn tree_size(graph: &Graph, e: ExprId, cap: usize) -> usize {
+    let mut size = vec![0usize; e.index() + 1];
+    for id in graph.reachable(&[e]) {
+        let children = graph.node(id).children();
+        let s = children.iter().fold(1usize, |acc, c| acc.saturating_add(size[c.index()]));
+        size[id.index()] = s.min(cap);
+    }
+    size[e.index()]
 }
 
 /// A section: a heading (with the paper reference) and its rows.
@@ -209,7 +226,7 @@ pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format
                     let value = match row.value {
                         Shown::Closed(e) => print::unicode(graph, e),
                         Shown::Large(size) => {
-                            format!("(expansion exceeds {DISPLAY_TERM_BUDGET} terms; DAG of {size} nodes, see `kinsym emit`)")
+                            format!("(expansion exceeds {DISPLAY_TERM_BUDGET} terms or prints as more than {DISPLAY_NODE_BUDGET} nodes; DAG of {size} nodes, see `kinsym emit`)")
                         }
                     };
                     s.push_str(&format!("  {} = {}\n", row.name, value));
