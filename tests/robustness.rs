@@ -416,3 +416,20 @@ fn derive_output_stays_bounded_for_nested_functions() {
     // The small rows are still closed forms.
     assert!(text.contains("n_J₁ = sin q3"), "{}", &text[..text.len().min(2000)]);
 }
+
+/// Fuzz (target `simplify_parse`, second run): an input whose normal form is a DAG of 969
+/// nodes that prints as 98 MB (20 s), which the target now skips printing. The normal form
+/// itself is quick.
+#[test]
+fn fuzz_simplify_normal_form_that_prints_large() {
+    let text = "(q1sqrhq1sqaaaaab- tan(322^222-3-22-t39abs-3-32 / θi -sqtrp2*2  +c2))";
+    let mut g = Graph::new();
+    let e = kinsym::parse::parse(&mut g, text).unwrap();
+    let s = within(std::time::Duration::from_secs(2), text, || {
+        kinsym::simplify::simplify_with_limit(&mut g, e, 2_000)
+    })
+    .unwrap();
+    // The same variables, none lost or invented by the normal form.
+    assert_eq!(g.free_symbols(&[e]), g.free_symbols(&[s]));
+    assert!(g.dag_size(&[s]) < 5_000, "{}", g.dag_size(&[s]));
+}

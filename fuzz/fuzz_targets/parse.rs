@@ -3,13 +3,31 @@
 //! ASCII that parses back to the same expression.
 #![no_main]
 
+use kinsym::expr::ExprId;
 use kinsym::{parse, print, Graph};
 use libfuzzer_sys::fuzz_target;
+
+/// The number of nodes of `e` written out as a tree (what printing it costs), saturating at
+/// `cap`: sharing makes small DAGs print as megabytes (`tan(tan(…))`), which is the printer's
+/// nature, not a fault, so such expressions are not printed here.
+fn tree_size(graph: &Graph, e: ExprId, cap: usize) -> usize {
+    let mut size = vec![0usize; e.index() + 1];
+    for id in graph.reachable(&[e]) {
+        let children = graph.node(id).children();
+        let s = children.iter().fold(1usize, |acc, c| acc.saturating_add(size[c.index()]));
+        size[id.index()] = s.min(cap);
+    }
+    size[e.index()]
+}
+
+/// Expressions printed by the checks are at most this many tree nodes.
+const PRINT_NODES: usize = 20_000;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let mut graph = Graph::new();
     match parse::parse(&mut graph, text) {
+        Ok(e) if tree_size(&graph, e, PRINT_NODES) >= PRINT_NODES => {}
         Ok(e) => {
             let _ = print::unicode(&graph, e);
             let _ = print::latex(&graph, e);

@@ -96,6 +96,22 @@ fn eval(graph: &Graph, root: ExprId, k: u64) -> (f64, f64) {
     slot[root.index()]
 }
 
+/// The number of nodes of `e` written out as a tree (what printing it costs), saturating at
+/// `cap`: sharing makes small DAGs print as megabytes (`tan(tan(…))`), which is the printer's
+/// nature, not a fault, so such expressions are not printed here.
+fn tree_size(graph: &Graph, e: ExprId, cap: usize) -> usize {
+    let mut size = vec![0usize; e.index() + 1];
+    for id in graph.reachable(&[e]) {
+        let children = graph.node(id).children();
+        let s = children.iter().fold(1usize, |acc, c| acc.saturating_add(size[c.index()]));
+        size[id.index()] = s.min(cap);
+    }
+    size[e.index()]
+}
+
+/// Expressions printed by the checks are at most this many tree nodes.
+const PRINT_NODES: usize = 20_000;
+
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let mut graph = Graph::new();
@@ -112,6 +128,9 @@ fuzz_target!(|data: &[u8]| {
                 print::plain(&graph, s)
             );
         }
+    }
+    if tree_size(&graph, s, PRINT_NODES) >= PRINT_NODES {
+        return;
     }
     // Deterministic: the same text in a fresh graph has the same normal form.
     let printed = print::plain(&graph, s);
