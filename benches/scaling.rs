@@ -29,17 +29,9 @@ fn spec(n: usize) -> emit::SolverSpec {
     emit::parse_spec(&text).expect("spec parses")
 }
 
-/// A deterministic generator (xorshift) for the input ring.
-struct Rng(u64);
-
-impl Rng {
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        a + (b - a) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+#[path = "rng.rs"]
+mod rng;
+use rng::Rng;
 
 /// Measured (n, value) points.
 type Points = Vec<(f64, f64)>;

@@ -18,17 +18,9 @@ use nalgebra::{DVector, SVector};
 #[path = "hand_planar3r.rs"]
 mod hand;
 
-/// A deterministic generator (xorshift) for the input ring.
-struct Rng(u64);
-
-impl Rng {
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        a + (b - a) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+#[path = "rng.rs"]
+mod rng;
+use rng::Rng;
 
 fn laws(name: &str) -> Laws {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");

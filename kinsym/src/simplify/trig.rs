@@ -138,45 +138,32 @@ fn combine_like_terms(terms: &mut Vec<Term>) {
     *terms = out;
 }
 
-/// Elements of `a` not matched in `b` (multiset difference of sorted lists).
-fn difference(a: &[Trig], b: &[Trig]) -> Vec<Trig> {
-    let mut out = Vec::new();
+/// The elements of `a` not matched in `b`, lazily (multiset difference of sorted lists).
+fn unmatched<'a>(a: &'a [Trig], b: &'a [Trig]) -> impl Iterator<Item = &'a Trig> + 'a {
     let mut j = 0;
-    for x in a {
-        while j < b.len() && b[j] < *x {
+    a.iter().filter(move |x| {
+        while j < b.len() && b[j] < **x {
             j += 1;
         }
-        if j < b.len() && b[j] == *x {
+        let matched = j < b.len() && b[j] == **x;
+        if matched {
             j += 1;
-        } else {
-            out.push(x.clone());
         }
-    }
-    out
+        !matched
+    })
 }
 
-/// The elements of `a` not matched in `b` (sorted multisets), when there are exactly two: the
-/// test at the heart of [`merge`], without allocating, and stopping at the third.
-fn unmatched_pair<'a>(a: &'a [Trig], b: &[Trig]) -> Option<[&'a Trig; 2]> {
-    let mut found: [Option<&Trig>; 2] = [None, None];
-    let mut count = 0;
-    let mut j = 0;
-    for x in a {
-        while j < b.len() && b[j] < *x {
-            j += 1;
-        }
-        if j < b.len() && b[j] == *x {
-            j += 1;
-        } else {
-            if count == 2 {
-                return None;
-            }
-            found[count] = Some(x);
-            count += 1;
-        }
-    }
-    match found {
-        [Some(x), Some(y)] => Some([x, y]),
+/// Elements of `a` not matched in `b`.
+fn difference(a: &[Trig], b: &[Trig]) -> Vec<Trig> {
+    unmatched(a, b).cloned().collect()
+}
+
+/// The elements of `a` not matched in `b`, when there are exactly two: the test at the heart
+/// of [`merge`], without allocating, and stopping at the third.
+fn unmatched_pair<'a>(a: &'a [Trig], b: &'a [Trig]) -> Option<[&'a Trig; 2]> {
+    let mut it = unmatched(a, b);
+    match (it.next(), it.next(), it.next()) {
+        (Some(x), Some(y), None) => Some([x, y]),
         _ => None,
     }
 }
