@@ -378,6 +378,17 @@ fn fuzz_simplify_large_powers() {
         let r = within(second, text, || simplify::simplify_with_limit(&mut g, e, 2_000));
         assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{text}: {r:?}");
     }
+    // Third run: √0.46^5555501 asked the normal form for 0.46^2777750 exactly (10⁷ bits). The
+    // parser now bounds powers of square roots of constants, and the normal form bounds the
+    // coefficients of any power it computes.
+    let mut g = Graph::new();
+    let err = kinsym::parse::parse(&mut g, ".460^(5555501/2)").unwrap_err();
+    assert_eq!(err.kind, kinsym::parse::ParseErrorKind::ExponentOverflow);
+    let c = g.constant(kinsym::Rational::new(23, 50).unwrap());
+    let root = g.sqrt(c);
+    let e = g.pow(root, 5_555_501).unwrap();
+    let r = within(second, "√0.46^5555501", || simplify::simplify_with_limit(&mut g, e, 2_000));
+    assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Exponents that would leave i32 in the normal form are an error, not an overflow.
     let mut g = Graph::new();
     let e = kinsym::parse::parse(&mut g, "(q1 + 1/q1)^2 * q1^2147483647").unwrap();

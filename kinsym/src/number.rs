@@ -103,6 +103,19 @@ impl Rational {
         }
     }
 
+    /// The size of the number: the bits of its numerator and denominator together, less 2, so
+    /// that 0 and ±1 count 0, 2 and ½ count 1. Cheap (no allocation).
+    pub fn bits(&self) -> u64 {
+        let total = match &self.0 {
+            Repr::Small(n, d) => {
+                u64::from(64 - n.unsigned_abs().leading_zeros())
+                    + u64::from(64 - d.unsigned_abs().leading_zeros())
+            }
+            Repr::Big(b) => b.numer().bits() + b.denom().bits(),
+        };
+        total.saturating_sub(2)
+    }
+
     /// The number `n / d` built from big integers; `None` when `d` is zero.
     pub fn from_bigints(n: BigInt, d: BigInt) -> Option<Rational> {
         if d.is_zero() {
@@ -377,6 +390,19 @@ impl From<i64> for Rational {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bits_count_numerator_and_denominator() {
+        assert_eq!(Rational::ZERO.bits(), 0);
+        assert_eq!(Rational::ONE.bits(), 0);
+        assert_eq!(Rational::int(-1).bits(), 0);
+        assert_eq!(Rational::int(2).bits(), 1);
+        assert_eq!(Rational::new(1, 3).unwrap().bits(), 1);
+        assert_eq!(Rational::new(-5, 3).unwrap().bits(), 3);
+        let big = Rational::int(3).pow(100).unwrap().div(&Rational::int(7)).unwrap();
+        assert_eq!(big.bits(), big.numer().bits() + big.denom().bits() - 2);
+        assert_eq!(Rational::int(i64::MIN).bits(), 64 + 1 - 2);
+    }
 
     #[test]
     fn decimals_are_exact() {

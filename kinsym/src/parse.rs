@@ -29,12 +29,6 @@ const MAX_DEPTH: usize = 256;
 /// range of `f64` (whose largest value is below 2¹⁰²⁴), beyond any meaningful input.
 const MAX_CONSTANT_BITS: u64 = 1 << 11;
 
-/// The size of an exact constant: the bits of its numerator and denominator together (1/3
-/// and 3 both count 2; 0 and 1 count 0 or 1).
-fn rational_bits(c: &Rational) -> u64 {
-    (c.numer().bits() + c.denom().bits()).saturating_sub(2)
-}
-
 /// What an identifier stands for, as decided by the resolver of [`parse_with`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Resolution {
@@ -561,6 +555,10 @@ impl<'t> Parser<'_, 't, '_> {
     /// Whether `base^n` would fold to a constant (or coefficient) of more than
     /// [`MAX_CONSTANT_BITS`] bits.
     fn folds_too_big(&self, base: ExprId, n: i32) -> bool {
+        if let Node::Func(Func::Sqrt, arg) = self.graph.node(base) {
+            // √c^n is c^(n/2) times at most one √c, which normal forms compute exactly.
+            return self.folds_too_big(*arg, n / 2);
+        }
         let coefficient = match self.graph.node(base) {
             Node::Const(c) => c,
             Node::Mul(factors) => match factors.first().map(|&f| self.graph.node(f)) {
@@ -569,7 +567,7 @@ impl<'t> Parser<'_, 't, '_> {
             },
             _ => return false,
         };
-        rational_bits(coefficient).saturating_mul(u64::from(n.unsigned_abs())) > MAX_CONSTANT_BITS
+        coefficient.bits().saturating_mul(u64::from(n.unsigned_abs())) > MAX_CONSTANT_BITS
     }
 
     /// `atom := number | identifier | identifier '(' args ')' | '(' expr ')'`
@@ -605,7 +603,7 @@ impl<'t> Parser<'_, 't, '_> {
     fn number(&mut self, span: Range<usize>) -> Parsed {
         let literal = self.lexer.text.get(span.clone()).unwrap_or("");
         match Rational::parse_decimal(literal) {
-            Ok(value) if rational_bits(&value) > MAX_CONSTANT_BITS => {
+            Ok(value) if value.bits() > MAX_CONSTANT_BITS => {
                 Err(self.error(ParseErrorKind::ConstantTooLarge, span))
             }
             Ok(value) => Ok((self.graph.constant(value), span)),
@@ -627,9 +625,9 @@ impl<'t> Parser<'_, 't, '_> {
     /// itself, the coefficient of a product, or the constant term and coefficients of a sum.
     fn constant_bits(&self, id: ExprId) -> u64 {
         let coefficient = |id: ExprId| match self.graph.node(id) {
-            Node::Const(c) => rational_bits(c),
+            Node::Const(c) => c.bits(),
             Node::Mul(factors) => match factors.first().map(|&f| self.graph.node(f)) {
-                Some(Node::Const(c)) => rational_bits(c),
+                Some(Node::Const(c)) => c.bits(),
                 _ => 0,
             },
             _ => 0,

@@ -51,6 +51,16 @@ fn max_exponent(p: &Poly) -> i64 {
         .unwrap_or(0)
 }
 
+/// The largest coefficient, in bits, that a product or power may produce: `√0.46^5555501`
+/// asked for 0.46^2777750 exactly, 10⁷ bits, which took minutes (fuzz: `simplify_parse`).
+const MAX_POWER_BITS: u64 = 1 << 16;
+
+/// The bits of the largest coefficient of `p` ([`Rational::bits`]: ±1 counts 0, so that its
+/// powers never grow).
+fn max_coefficient_bits(p: &Poly) -> u64 {
+    p.terms().iter().map(|(_, c)| c.bits()).max().unwrap_or(0)
+}
+
 /// One normal-form computation over a graph.
 pub(crate) struct Canon<'g> {
     pub(crate) graph: &'g mut Graph,
@@ -161,8 +171,11 @@ impl<'g> Canon<'g> {
         if a.len().saturating_mul(b.len()) > self.term_limit.saturating_mul(4) {
             return Err(SimplifyError::TooLarge { terms: a.len() * b.len() });
         }
-        // Exponents are i32: a product whose exponents could leave that range is too large.
-        if max_exponent(a) + max_exponent(b) > i64::from(i32::MAX) {
+        // Exponents are i32: a product whose exponents could leave that range is too large, as
+        // is one whose coefficients would pass the bound on their size.
+        if max_exponent(a) + max_exponent(b) > i64::from(i32::MAX)
+            || max_coefficient_bits(a) + max_coefficient_bits(b) > MAX_POWER_BITS
+        {
             return Err(SimplifyError::TooLarge { terms: a.len().max(b.len()) });
         }
         self.reduce(&a.mul(b))
@@ -172,7 +185,9 @@ impl<'g> Canon<'g> {
     /// (the normal form of a product does not depend on how it is grouped). A loop of n
     /// multiplications took minutes for `r^666951939` (fuzz: `simplify_parse`).
     fn pow(&mut self, base: &Poly, n: u32) -> Result<Poly, SimplifyError> {
-        if max_exponent(base).saturating_mul(i64::from(n)) > i64::from(i32::MAX) {
+        if max_exponent(base).saturating_mul(i64::from(n)) > i64::from(i32::MAX)
+            || max_coefficient_bits(base).saturating_mul(u64::from(n)) > MAX_POWER_BITS
+        {
             return Err(SimplifyError::TooLarge { terms: base.len() });
         }
         let mut result = Poly::one();
