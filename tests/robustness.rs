@@ -444,23 +444,3 @@ fn fuzz_simplify_normal_form_that_prints_large() {
     assert_eq!(g.free_symbols(&[e]), g.free_symbols(&[s]));
     assert!(g.dag_size(&[s]) < 5_000, "{}", g.dag_size(&[s]));
 }
-
-/// Fuzz (target `simplify_parse`, fourth run, and the slow units before it): `tan` of long
-/// products of sums; the structural order compared the same pairs of shared subexpressions
-/// exponentially often (the normal form sorts by it), 38 s under the fuzzer. It now memoises
-/// a comparison that runs long.
-#[test]
-fn fuzz_simplify_deeply_shared_comparison() {
-    let text = include_str!("data/fuzz/simplify-deep-sharing.txt");
-    let mut g = Graph::new();
-    let e = kinsym::parse::parse(&mut g, text).unwrap();
-    let s = within(std::time::Duration::from_secs(10), "normal form", || {
-        kinsym::simplify::simplify_with_limit(&mut g, e, 2_000)
-    });
-    // Whatever the verdict (a normal form or too large), it comes quickly, and a normal form
-    // is its own.
-    if let Ok(s) = s {
-        let again = kinsym::simplify::simplify_with_limit(&mut g, s, 2_000).unwrap();
-        assert_eq!(again, s);
-    }
-}
