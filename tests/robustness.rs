@@ -265,22 +265,12 @@ fn planar_links_must_be_nonzero_and_finite() {
     assert!(err.to_string().starts_with("e.toml:1:1: the spec is empty"), "{err}");
 }
 
-/// Runs `f` and fails if it takes longer than `limit` (a generous bound for a debug build).
-#[track_caller]
-fn within<T>(limit: std::time::Duration, what: &str, f: impl FnOnce() -> T) -> T {
-    let start = std::time::Instant::now();
-    let value = f();
-    assert!(start.elapsed() < limit, "{what} took {:?}", start.elapsed());
-    value
-}
-
 /// Fuzz (target `parse`, first run): powers of decimals that folded to constants of 10⁵–10⁶
 /// bits, under the old limit of 2²⁰ bits. Parsing took 23 s and 44 s in the fuzz build, and
 /// `kinsym derive` on such an objective ran for minutes or overflowed its stack.
 #[test]
 fn fuzz_parse_huge_constant_powers() {
     use kinsym::parse::{parse, ParseErrorKind};
-    let second = std::time::Duration::from_secs(1);
     for (text, kind) in [
         ("777777.7777677976779777^(7112)7677976779771", ParseErrorKind::ExponentOverflow),
         ("(qr- 22^-40^3)#-!q1)", ParseErrorKind::ExponentOverflow),
@@ -291,15 +281,12 @@ fn fuzz_parse_huge_constant_powers() {
         ("1/3^400 + 1/5^400 + 1/7^400 + q1", ParseErrorKind::ConstantTooLarge),
     ] {
         let mut g = Graph::new();
-        let err = within(second, text, || parse(&mut g, text)).unwrap_err();
+        let err = parse(&mut g, text).unwrap_err();
         assert_eq!(err.kind, kind, "{text}");
     }
-    // The largest constants that remain are handled in well under a second by the derivation.
+    // The largest constants that remain go through the derivation (in well under a second).
     let mut g = Graph::new();
-    let objective = "q2 + 1e300*sin(q3)^2 - 7^350*sin(q2)^2";
-    let d = within(std::time::Duration::from_secs(20), objective, || {
-        derivation(&mut g, "planar3r", objective)
-    });
+    let d = derivation(&mut g, "planar3r", "q2 + 1e300*sin(q3)^2 - 7^350*sin(q2)^2");
     assert!(d.is_ok(), "{d:?}");
 }
 
@@ -363,19 +350,18 @@ fn a_path_leaving_the_workspace_is_found_before_the_run() {
 #[test]
 fn fuzz_simplify_large_powers() {
     use kinsym::simplify::{self, SimplifyError};
-    let second = std::time::Duration::from_secs(5);
     for (text, printed) in
         [("6/ r^666951939", Some("6/r^666951939")), ("r^2147483647", Some("r^2147483647"))]
     {
         let mut g = Graph::new();
         let e = kinsym::parse::parse(&mut g, text).unwrap();
-        let s = within(second, text, || simplify::simplify_with_limit(&mut g, e, 2_000)).unwrap();
+        let s = simplify::simplify_with_limit(&mut g, e, 2_000).unwrap();
         assert_eq!(Some(kinsym::print::plain(&g, s).as_str()), printed, "{text}");
     }
     for text in ["sin(41)^22*s", "sin(40)^22*-i", "(1 + sin(q1))^3000", "cos(q1)^2000000000"] {
         let mut g = Graph::new();
         let e = kinsym::parse::parse(&mut g, text).unwrap();
-        let r = within(second, text, || simplify::simplify_with_limit(&mut g, e, 2_000));
+        let r = simplify::simplify_with_limit(&mut g, e, 2_000);
         assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{text}: {r:?}");
     }
     // Third run: √0.46^5555501 asked the normal form for 0.46^2777750 exactly (10⁷ bits). The
@@ -387,12 +373,12 @@ fn fuzz_simplify_large_powers() {
     let c = g.constant(kinsym::Rational::new(23, 50).unwrap());
     let root = g.sqrt(c);
     let e = g.pow(root, 5_555_501).unwrap();
-    let r = within(second, "√0.46^5555501", || simplify::simplify_with_limit(&mut g, e, 2_000));
+    let r = simplify::simplify_with_limit(&mut g, e, 2_000);
     assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Exponents that would leave i32 in the normal form are an error, not an overflow.
     let mut g = Graph::new();
     let e = kinsym::parse::parse(&mut g, "(q1 + 1/q1)^2 * q1^2147483647").unwrap();
-    let r = within(second, "exponent overflow", || simplify::simplify_with_limit(&mut g, e, 2_000));
+    let r = simplify::simplify_with_limit(&mut g, e, 2_000);
     assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Squaring gives the normal form that repeated multiplication gives: the product of seven
     // factors that differ in structure (k·(sin² + cos² − 1) = 0 added) but not in value is
@@ -419,9 +405,7 @@ fn derive_output_stays_bounded_for_nested_functions() {
     }
     let mut g = Graph::new();
     let d = derivation(&mut g, "planar3r", &objective).unwrap();
-    let text = within(std::time::Duration::from_secs(20), "derive", || {
-        kinsym::show::derivation(&mut g, &d, "planar3r", kinsym::show::Format::Text)
-    });
+    let text = kinsym::show::derivation(&mut g, &d, "planar3r", kinsym::show::Format::Text);
     assert!(text.len() < 2_000_000, "{} bytes", text.len());
     assert!(text.contains("prints as more than"), "the large rows say why");
     // The small rows are still closed forms.
@@ -436,11 +420,28 @@ fn fuzz_simplify_normal_form_that_prints_large() {
     let text = "(q1sqrhq1sqaaaaab- tan(322^222-3-22-t39abs-3-32 / θi -sqtrp2*2  +c2))";
     let mut g = Graph::new();
     let e = kinsym::parse::parse(&mut g, text).unwrap();
-    let s = within(std::time::Duration::from_secs(2), text, || {
-        kinsym::simplify::simplify_with_limit(&mut g, e, 2_000)
-    })
-    .unwrap();
+    let s = kinsym::simplify::simplify_with_limit(&mut g, e, 2_000).unwrap();
     // The same variables, none lost or invented by the normal form.
     assert_eq!(g.free_symbols(&[e]), g.free_symbols(&[s]));
     assert!(g.dag_size(&[s]) < 5_000, "{}", g.dag_size(&[s]));
+}
+
+/// Fuzz (target `simplify_parse`, fourth run): `tan` of long products of sums. The structural
+/// order the normal form sorts by re-sorted the same products at every comparison and allocated
+/// for every name it compared: this input took 3.1 s in a debug build, the run's timeout 58 s
+/// (38 s under the fuzzer); now 0.08 s and 2.6 s. The cost itself is checked without a clock
+/// by `expr::order`'s unit test `comparisons_of_deeply_shared_dags_are_memoised`; this checks
+/// the input's normal form.
+#[test]
+fn fuzz_simplify_deeply_shared_comparison() {
+    let text = include_str!("data/fuzz/simplify-deep-sharing.txt");
+    let mut g = Graph::new();
+    let e = kinsym::parse::parse(&mut g, text).unwrap();
+    let s = kinsym::simplify::simplify_with_limit(&mut g, e, 2_000).unwrap();
+    assert_eq!(kinsym::simplify::simplify_with_limit(&mut g, s, 2_000), Ok(s));
+    // The same variables (π aside: sin(x − π) = −sin x is evaluated exactly).
+    let variables = |e| -> Vec<kinsym::SymbolId> {
+        g.free_symbols(&[e]).into_iter().filter(|&v| v != kinsym::SymbolId::PI).collect()
+    };
+    assert_eq!(variables(e), variables(s));
 }

@@ -312,18 +312,14 @@ impl<'g> Canon<'g> {
     /// Whether the structurally first term of `p` has a negative coefficient; this fixes the
     /// sign of atoms independently of the order in which variables were met.
     fn leading_is_negative(&mut self, p: &Poly) -> Result<bool, SimplifyError> {
-        let mut best: Option<(ExprId, bool)> = None;
-        for (m, c) in p.terms() {
-            let e = self.expr_of(&Poly::term(m.clone(), Rational::ONE))?;
-            let better = match best {
-                None => true,
-                Some((b, _)) => self.graph.cmp_structural(e, b) == std::cmp::Ordering::Less,
-            };
-            if better {
-                best = Some((e, c.is_negative()));
-            }
+        let mut monomials = Vec::with_capacity(p.len());
+        for (m, _) in p.terms() {
+            monomials.push(self.expr_of(&Poly::term(m.clone(), Rational::ONE))?);
         }
-        Ok(best.is_some_and(|(_, neg)| neg))
+        // One comparison for all terms, so that long products are sorted once, not once per
+        // pair (fuzz: `simplify_parse`, tan of long products took 38 s).
+        let first = self.graph.first_structurally(&monomials);
+        Ok(first.is_some_and(|i| p.terms()[i].1.is_negative()))
     }
 
     /// `(sin A, cos A)` in normal form for an argument `A` given in normal form.
