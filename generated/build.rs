@@ -1,4 +1,6 @@
 //! Build script: turns every solver spec in `robots/` into a module in `$OUT_DIR`.
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 fn main() {
     println!("cargo:rerun-if-changed=robots");
     let Some(out_dir) = std::env::var_os("OUT_DIR") else {

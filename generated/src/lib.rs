@@ -3,6 +3,8 @@
 //! returning q̇ and det J_e), `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
 //! `extended_jacobian`, and a safe `Solver` wrapper. The formatted sources are snapshotted in
 //! `tests/snapshots/` of the workspace so that a change in the math shows up in review.
+// The emitted code and this wrapper handle user input without unwrap()/expect(), as in kinsym.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 /// Includes a generated module from `$OUT_DIR`.
 macro_rules! solver {

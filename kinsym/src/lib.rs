@@ -29,6 +29,7 @@ pub mod map;
 pub mod matrix;
 pub mod number;
 pub mod objective;
+pub mod output;
 pub mod parse;
 #[cfg(feature = "cli")]
 pub mod plot;

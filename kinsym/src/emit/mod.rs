@@ -778,7 +778,7 @@ pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, Emi
         let target = out_dir.join(format!("{}.rs", spec.name));
         let unchanged = std::fs::read_to_string(&target).is_ok_and(|old| old == source);
         if !unchanged {
-            std::fs::write(&target, source).map_err(io(&target))?;
+            crate::output::write_whole(&target, source.as_bytes()).map_err(io(&target))?;
         }
         names.push(spec.name);
     }

@@ -683,7 +683,6 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
         let path = p.display().to_string();
         move |source| ReportError::Io { path, source }
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
     let mut graph = Graph::new();
     let mut findings = Vec::new();
     type Builder = fn(&mut Graph, &mut Vec<String>) -> Result<Section, ReportError>;
@@ -707,19 +706,24 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
         "Every formula and number below was computed by kinsym from the robot description: the \
                  paper's printed expressions appear only as the inputs of computed comparisons.";
     let mut summary = Summary::default();
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     for sec in &secs {
         for b in &sec.blocks {
             if let Block::Figure(file, _, svg) = b {
                 let path = out.join(file);
-                std::fs::write(&path, svg).map_err(io(&path))?;
+                files.push((path.clone(), svg.clone().into_bytes()));
                 summary.figures.push(path);
             }
         }
     }
     let md = out.join("report.md");
-    std::fs::write(&md, doc::markdown(title, intro, &secs)).map_err(io(&md))?;
+    files.push((md.clone(), doc::markdown(title, intro, &secs).into_bytes()));
     let html = out.join("report.html");
-    std::fs::write(&html, doc::html(title, intro, &secs)).map_err(io(&html))?;
+    files.push((html.clone(), doc::html(title, intro, &secs).into_bytes()));
+    // Only now, with every section computed, is the directory touched; the files are written
+    // as one set, so a failure leaves the previous report (or nothing) in place.
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    crate::output::write_all_whole(&files).map_err(|(path, e)| io(&path)(e))?;
     summary.markdown = md;
     summary.html = html;
     summary.findings = findings;

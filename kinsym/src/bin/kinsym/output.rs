@@ -2,23 +2,11 @@
 //! that a failed run leaves no partial file behind.
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use kinsym::output::{parent_of, write_whole};
 
 use anyhow::{bail, Context as _, Result};
-
-/// The directory a file path lives in (`.` for a bare file name).
-fn parent_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
-}
-
-/// A temporary name beside `path`, unique to this process.
-fn temporary_beside(path: &Path) -> PathBuf {
-    let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    parent_of(path).join(format!(".{name}.kinsym-{}.tmp", std::process::id()))
-}
 
 /// Fails unless a new file can be created in `dir` (an existing directory): creates a
 /// temporary file there and removes it.
@@ -61,15 +49,8 @@ pub fn check_directory(dir: &Path, flag: &str) -> Result<()> {
     probe_directory(&existing, flag, dir)
 }
 
-/// Writes `bytes` to `path` whole: into a temporary file beside it, then renamed over it, so
-/// that a failure (a full disk, a vanished directory) leaves neither a partial `path` nor the
-/// temporary file.
+/// Writes `bytes` to `path` whole (see [`kinsym::output::write_whole`]): a failure leaves
+/// neither a partial `path` nor a temporary file.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    let temporary = temporary_beside(path);
-    let result = fs::write(&temporary, bytes).and_then(|()| fs::rename(&temporary, path));
-    if let Err(e) = result {
-        let _ = fs::remove_file(&temporary);
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
-    }
-    Ok(())
+    write_whole(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
