@@ -313,6 +313,46 @@ fn fuzz_urdf_error_quoting_a_line_break() {
     assert!(err.starts_with("t.toml:3:") && !err.contains('\n'), "{err:?}");
 }
 
+/// Fuzz (target `urdf`, third run, after the URDF loader's other fixes): an attribute with an
+/// empty namespace prefix (`:yz`) under a default namespace (`xmlns="revolute"` on a joint)
+/// parses in urdf-rs's XML layer and then panics there ("No namespace prefix bound") when urdf-rs
+/// writes the document back out. kinsym rejects such names first, with their position.
+#[test]
+fn fuzz_urdf_attribute_with_an_empty_namespace_prefix() {
+    let text = include_str!("data/fuzz/urdf-empty-prefix.urdf");
+    let mut g = Graph::new();
+    let err = Chain::from_urdf_str(&mut g, text, None, None).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "invalid urdf: line 2, column 75: attribute ':yz' of <axic> has an empty namespace prefix"
+    );
+    // Column 75 of line 2 is the `<` of `<axic`. The smallest forms of the same find: the attribute on the element that declares the
+    // default namespace, and on the robot itself; and an empty-prefix element name.
+    for (text, what) in [
+        (
+            r#"<robot name="r"><link name="a"/><joint name="j" type="fixed" xmlns="x"><c :y="1"/></joint></robot>"#,
+            "attribute ':y' of <c>",
+        ),
+        (
+            r#"<robot name="r" xmlns="u" :x="1"><link name="a"/></robot>"#,
+            "attribute ':x' of <robot>",
+        ),
+        (r#"<robot name="r" xmlns="u"><:link name="a"/></robot>"#, "element <:link>"),
+    ] {
+        let err = Chain::from_urdf_str(&mut g, text, None, None).unwrap_err().to_string();
+        assert!(err.contains(what) && err.contains("empty namespace prefix"), "{err}");
+    }
+    // Namespaces as URDFs really use them (xacro's declaration and prefixed attributes, a
+    // prefixed element that urdf-rs ignores) still load.
+    let xacro = r#"<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+        <link name="a"/><link name="b"/>
+        <xacro:property name="p" value="1"/>
+        <joint name="j" type="revolute" xacro:note="kept"><parent link="a"/><child link="b"/>
+          <origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint></robot>"#;
+    let chain = Chain::from_urdf_str(&mut g, xacro, None, None).unwrap();
+    assert_eq!(chain.joints().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["j"]);
+}
+
 #[test]
 fn a_path_leaving_the_workspace_is_found_before_the_run() {
     use kinsym::solve::SymbolicModel;

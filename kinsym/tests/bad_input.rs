@@ -79,6 +79,11 @@ const URDF_NEWLINE_NAMES: &str = r#"<robot name="t">
   <joint name="j&#10;1" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
 </robot>"#;
 
+/// A URDF whose only joint is fixed.
+const URDF_FIXED_ONLY: &str = r#"<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#;
+/// The `urdf` fuzzer's find: an attribute `:y` under a default namespace (a panic in urdf-rs's
+/// XML layer before kinsym screened names).
+const URDF_EMPTY_PREFIX: &str = r#"<robot name="r"><link name="a"/><joint name="j" type="fixed" xmlns="x"><c :y="1"/></joint></robot>"#;
 /// The URDF rows' documents, written by [`urdf`] (a `const` cannot call `replace`).
 fn urdf(xyz: &str, j2: &str) -> String {
     URDF_TEMPLATE.replace("XYZ", xyz).replace("J2", j2)
@@ -114,6 +119,10 @@ fn rows() -> Vec<Row> {
         row("cyclic URDF", &["derive", "--robot", "cycle.urdf", "--base", "a", "--tip", "b", "--objective", OBJ], &[("cycle.urdf", URDF_CYCLE)], "cycle through link 'b'"),
         row("URDF link with two parents", &["derive", "--robot", "two.urdf", "--objective", OBJ], &[("two.urdf", URDF_TWO_PARENTS)], "link 'b' has two parent joints"),
         row("malformed URDF", &["derive", "--robot", "bad.urdf", "--objective", OBJ], &[("bad.urdf", "<robot name=\"r\"><link name=\"a\"></robot>")], "invalid urdf"),
+        row("URDF without links", &["derive", "--robot", "e.urdf", "--objective", OBJ], &[("e.urdf", "<robot name=\"r\"/>")], "the urdf defines no links"),
+        row("URDF without joints", &["derive", "--robot", "one.urdf", "--objective", OBJ], &[("one.urdf", "<robot name=\"r\"><link name=\"a\"/></robot>")], "link 'a' is the parent of no joint, so no tip link hangs below it"),
+        row("URDF with fixed joints only", &["derive", "--robot", "f.urdf", "--objective", OBJ], &[("f.urdf", URDF_FIXED_ONLY)], "the chain has no revolute or prismatic joints"),
+        row("URDF attribute with an empty namespace prefix", &["derive", "--robot", "ns.urdf", "--objective", OBJ], &[("ns.urdf", URDF_EMPTY_PREFIX)], "line 1, column 72: attribute ':y' of <c> has an empty namespace prefix"),
         row("URDF base and tip on a preset", &["derive", "--robot", "planar3r", "--base", "a", "--objective", OBJ], &[], "apply only to urdf robots"),
         // Objectives.
         Row { caret: true, ..row("objective divides by a literal zero", &["derive", "--robot", "planar3r", "--objective", "q2/(q3 - q3)"], &[], "division by zero") },

@@ -788,8 +788,6 @@ pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, Emi
 /// ` at line L, column C` for a byte span of `text`.
 fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     let Some(span) = span else { return String::new() };
-    let before = &text[..span.start.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let (line, column) = crate::kinematics::error::line_column(text, span.start);
     format!(" at line {line}, column {column}")
 }

@@ -106,8 +106,17 @@ pub enum KinematicsError {
         consequence: String,
     },
     /// The chain has no revolute or prismatic joint.
-    #[error("the chain has no joints")]
+    #[error("the chain has no revolute or prismatic joints")]
     NoJoints,
+    /// The URDF document defines no `<link>`.
+    #[error("the urdf defines no links")]
+    NoLinks,
+    /// No tip link was given and no joint hangs below the base, so there is no tip to choose.
+    #[error("link '{}' is the parent of no joint, so no tip link hangs below it", Line(.base))]
+    NoTip {
+        /// The base link.
+        base: String,
+    },
     /// A number that must be finite is not.
     #[error("{} must be finite, found {value}", Line(.what))]
     NonFinite {

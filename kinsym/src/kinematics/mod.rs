@@ -24,7 +24,7 @@
 
 mod chain;
 mod dh;
-mod error;
+pub(crate) mod error;
 mod model;
 mod param;
 mod presets;

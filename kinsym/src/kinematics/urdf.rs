@@ -17,6 +17,7 @@
 use rustc_hash::FxHashMap;
 
 use super::chain::{ChainBuilder, Joint};
+use super::error::line_column;
 use super::param::{snapped, snapped_angle};
 use super::transform::{Transform, Vec3};
 use super::{Chain, JointKind, KinematicsError};
@@ -102,6 +103,9 @@ impl<'r> Tree<'r> {
             .collect();
         match roots.as_slice() {
             [root] => Ok((*root).to_owned()),
+            // With links, a root exists: a cycle, the only other way to have none, is an error
+            // of `Tree::new` already.
+            [] => Err(KinematicsError::NoLinks),
             _ => Err(KinematicsError::AmbiguousBase { roots: roots.join(", ") }),
         }
     }
@@ -122,6 +126,7 @@ impl<'r> Tree<'r> {
         }
         match leaves.as_slice() {
             [leaf] => Ok((*leaf).to_owned()),
+            [] => Err(KinematicsError::NoTip { base: base.to_owned() }),
             _ => Err(KinematicsError::AmbiguousTip {
                 base: base.to_owned(),
                 tips: leaves.join(", "),
@@ -152,6 +157,7 @@ impl Chain {
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Chain, KinematicsError> {
+        check_prefixes(text)?;
         let robot =
             urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Urdf(e.to_string()))?;
         let tree = Tree::new(&robot)?;
@@ -162,6 +168,39 @@ impl Chain {
             add_joint(graph, &mut builder, &robot.joints[index])?;
         }
         builder.finish(&robot.name, None)
+    }
+}
+
+/// Rejects element and attribute names with an empty namespace prefix (`:name`), which XML
+/// namespaces forbid. urdf-rs's XML layer (RustyXML 0.3) accepts such an attribute under a
+/// default namespace and then panics when it writes the document back out for its own
+/// parser (a fuzzing find, `tests/data/fuzz/urdf-empty-prefix.urdf`). Text the tokenizer cannot
+/// read is left to urdf-rs, whose message says what is wrong.
+fn check_prefixes(text: &str) -> Result<(), KinematicsError> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    loop {
+        let at = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
+        let tag = match reader.read_event() {
+            Ok(Event::Start(tag) | Event::Empty(tag)) => tag,
+            Ok(Event::Eof) | Err(_) => return Ok(()),
+            Ok(_) => continue,
+        };
+        let element = String::from_utf8_lossy(tag.name().as_ref()).into_owned();
+        let mut offending = element.starts_with(':').then(|| format!("element <{element}>"));
+        for attribute in tag.attributes().with_checks(false).flatten() {
+            let key = attribute.key.as_ref();
+            if offending.is_none() && key.starts_with(b":") {
+                let key = String::from_utf8_lossy(key);
+                offending = Some(format!("attribute '{key}' of <{element}>"));
+            }
+        }
+        if let Some(what) = offending {
+            let (line, column) = line_column(text, at);
+            return Err(KinematicsError::Urdf(format!(
+                "line {line}, column {column}: {what} has an empty namespace prefix"
+            )));
+        }
     }
 }
 
@@ -366,7 +405,7 @@ mod tests {
         let zero = doc(&["a", "b"], &[("j1", "revolute", "a", "b", "<axis xyz=\"0 0 0\"/>")]);
         insta::assert_snapshot!(error(&zero, None, None), @"joint 'j1' has a zero axis");
         let fixed_only = doc(&["a", "b"], &[("j1", "fixed", "a", "b", "")]);
-        insta::assert_snapshot!(error(&fixed_only, None, None), @"the chain has no joints");
+        insta::assert_snapshot!(error(&fixed_only, None, None), @"the chain has no revolute or prismatic joints");
         insta::assert_snapshot!(error(ARM7, None, None), @"several tip links below link 'world' (tool0, camera_link, fan_link); choose a tip link");
         insta::assert_snapshot!(error(ARM7, None, Some("tool0")), @"no error");
     }
