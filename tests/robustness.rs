@@ -390,20 +390,37 @@ fn a_path_leaving_the_workspace_is_found_before_the_run() {
 #[test]
 fn fuzz_simplify_large_powers() {
     use kinsym::simplify::{self, SimplifyError};
-    for (text, printed) in
-        [("6/ r^666951939", Some("6/r^666951939")), ("r^2147483647", Some("r^2147483647"))]
+    // The parser now refuses powers beyond ±4096 of non-constant bases (a later find: such
+    // powers also made the normal form allocate gigabytes), so the normal form's own bounds are
+    // checked on expressions built through the graph: `base^n`, times a parsed cofactor.
+    let build = |g: &mut Graph, cofactor: &str, base: &str, n: i32| {
+        let c = kinsym::parse::parse(g, cofactor).unwrap();
+        let b = kinsym::parse::parse(g, base).unwrap();
+        let p = g.pow(b, n).unwrap();
+        g.mul(&[c, p])
+    };
+    for text in ["6/ r^666951939", "r^2147483647", "cos(q1)^2000000000", "q1^-2147483648"] {
+        let err = kinsym::parse::parse(&mut Graph::new(), text).unwrap_err();
+        assert_eq!(err.kind, kinsym::parse::ParseErrorKind::ExponentOverflow, "{text}");
+    }
+    for (cofactor, base, n, printed) in
+        [("6", "r", -666_951_939, "6/r^666951939"), ("1", "r", i32::MAX, "r^2147483647")]
     {
         let mut g = Graph::new();
-        let e = kinsym::parse::parse(&mut g, text).unwrap();
+        let e = build(&mut g, cofactor, base, n);
         let s = simplify::simplify_with_limit(&mut g, e, 2_000).unwrap();
-        assert_eq!(Some(kinsym::print::plain(&g, s).as_str()), printed, "{text}");
+        assert_eq!(kinsym::print::plain(&g, s), printed);
     }
-    for text in ["sin(41)^22*s", "sin(40)^22*-i", "(1 + sin(q1))^3000", "cos(q1)^2000000000"] {
+    for text in ["sin(41)^22*s", "sin(40)^22*-i", "(1 + sin(q1))^3000"] {
         let mut g = Graph::new();
         let e = kinsym::parse::parse(&mut g, text).unwrap();
         let r = simplify::simplify_with_limit(&mut g, e, 2_000);
         assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{text}: {r:?}");
     }
+    let mut g = Graph::new();
+    let e = build(&mut g, "1", "cos(q1)", 2_000_000_000);
+    let r = simplify::simplify_with_limit(&mut g, e, 2_000);
+    assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Third run: √0.46^5555501 asked the normal form for 0.46^2777750 exactly (10⁷ bits). The
     // parser now bounds powers of square roots of constants, and the normal form bounds the
     // coefficients of any power it computes.
@@ -417,7 +434,7 @@ fn fuzz_simplify_large_powers() {
     assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Exponents that would leave i32 in the normal form are an error, not an overflow.
     let mut g = Graph::new();
-    let e = kinsym::parse::parse(&mut g, "(q1 + 1/q1)^2 * q1^2147483647").unwrap();
+    let e = build(&mut g, "(q1 + 1/q1)^2", "q1", i32::MAX);
     let r = simplify::simplify_with_limit(&mut g, e, 2_000);
     assert!(matches!(r, Err(SimplifyError::TooLarge { .. })), "{r:?}");
     // Squaring gives the normal form that repeated multiplication gives: the product of seven

@@ -34,6 +34,20 @@ pub enum DerivationError {
         /// m.
         task_dim: usize,
     },
+    /// The task coordinates are not independent for this robot: J has rank below m at every
+    /// configuration, so its null space has no basis of maximal minors (every one is
+    /// identically zero) whatever the objective.
+    #[error("the task's {task_dim} coordinates are not independent for this robot: every maximal minor of J is identically zero, so J has rank below {task_dim} at every configuration (e.g. a spatial position task on a planar arm); choose a task with independent coordinates")]
+    RankDeficientTask {
+        /// m.
+        task_dim: usize,
+    },
+    /// More joints than [`MAX_JOINTS`].
+    #[error("the robot has {dof} joints; kinsym derives solvers for at most {MAX_JOINTS} (the minors of J are indexed by 64-bit column sets)")]
+    TooManyJoints {
+        /// n.
+        dof: usize,
+    },
     /// The objective does not depend on the joints, so G ≡ 0 and J_e is singular everywhere.
     #[error("the objective '{}' does not depend on the joint angles: G ≡ 0 and the extended Jacobian is singular everywhere", Line(.0))]
     ConstantObjective(String),
@@ -124,8 +138,15 @@ impl Extension {
     }
 }
 
+/// The most joints a derivation handles: the minors of J are memoised by 64-bit column sets.
+/// (The cost grows like 2ⁿ long before that: a planar 18R takes tens of seconds.)
+pub const MAX_JOINTS: usize = 64;
+
 fn redundancy(model: &TaskModel) -> Result<usize, DerivationError> {
     let (dof, task_dim) = (model.dof(), model.task_dim());
+    if dof > MAX_JOINTS {
+        return Err(DerivationError::TooManyJoints { dof });
+    }
     if dof <= task_dim {
         return Err(DerivationError::NoRedundancy { dof, task_dim });
     }
@@ -174,6 +195,10 @@ fn vanishing_constraint(
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut small = vec![true; r];
+    // Whether a sample had |∇g|·|zₖ| large enough to compare against (not zero, not
+    // subnormal): powers such as cos(q3)^4096 underflow at most configurations, and a sample
+    // where everything is zero proves nothing.
+    let mut informative = vec![false; r];
     let mut sampled = false;
     for _ in 0..ZERO_TEST_SAMPLES {
         let mut bindings = crate::eval::Bindings::new(graph);
@@ -192,7 +217,12 @@ fn vanishing_constraint(
         for (k, is_small) in small.iter_mut().enumerate() {
             let z = &v[r + n + k * n..r + n + (k + 1) * n];
             let z_norm = z.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if v[k].abs() > ZERO_TEST_RATIO * grad_norm * z_norm {
+            let scale = grad_norm * z_norm;
+            if !scale.is_normal() {
+                continue;
+            }
+            informative[k] = true;
+            if v[k].abs() > ZERO_TEST_RATIO * scale {
                 *is_small = false;
             }
         }
@@ -200,10 +230,11 @@ fn vanishing_constraint(
     if !sampled {
         return None;
     }
+    // Without an informative sample only the exact normal form may claim a zero.
     (0..r).filter(|&k| small[k]).find(|&k| {
         match crate::simplify::simplify_with_limit(graph, constraint[k], ZERO_TEST_TERMS) {
             Ok(s) => s == zero,
-            Err(_) => true,
+            Err(_) => informative[k],
         }
     })
 }
@@ -265,6 +296,9 @@ impl Derivation {
         // G = Zᵀ∇g: one constraint per null-space column (§4, generalised to r > 1).
         let constraint: Vec<ExprId> =
             null_space.columns().iter().map(|z| matrix::dot(graph, &grad_g, z)).collect();
+        if null_space.columns().iter().any(|z| z.iter().all(|&x| x == zero)) {
+            return Err(DerivationError::RankDeficientTask { task_dim: model.task_dim() });
+        }
         if let Some(k) = vanishing_constraint(graph, &grad_g, &null_space, &constraint) {
             let (which, reason) = if r == 1 {
                 let reason = "∇g is orthogonal to the null space of J at every configuration (as when g depends on the joints only through the task coordinates)";

@@ -58,7 +58,7 @@ fn derivative_of_node(graph: &mut Graph, id: ExprId, wrt: SymbolId, zero: ExprId
                 return zero;
             }
             // The base of a Pow node is never a constant, so base^(n−1) cannot fail.
-            let lower = graph.pow(base, n - 1).unwrap_or(zero);
+            let lower = graph.pow(base, n.saturating_sub(1)).unwrap_or(zero);
             let k = graph.int(i64::from(n));
             graph.mul(&[k, lower, db])
         }

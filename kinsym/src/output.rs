@@ -22,9 +22,39 @@ pub fn temporary_beside(path: &Path) -> PathBuf {
     parent_of(path).join(format!(".{name}.kinsym-{}.tmp", std::process::id()))
 }
 
+/// Fails unless `path` is absent or a regular file: a rename would replace a directory entry
+/// that is a symbolic link, a device or a FIFO by a plain file (and fails on a directory), so
+/// such targets are refused before anything is written.
+pub fn check_replaceable(path: &Path) -> io::Result<()> {
+    match fs::symlink_metadata(path) {
+        // Absent, or under a path that is not a directory: nothing to replace (writing there
+        // fails later with its own message).
+        Err(e) if matches!(e.kind(), io::ErrorKind::NotFound | io::ErrorKind::NotADirectory) => {
+            Ok(())
+        }
+        Err(e) => Err(e),
+        Ok(meta) if meta.file_type().is_file() => Ok(()),
+        Ok(meta) => {
+            let kind = if meta.is_dir() {
+                "a directory"
+            } else if meta.file_type().is_symlink() {
+                "a symbolic link"
+            } else {
+                "a special file (a device, FIFO or socket)"
+            };
+            Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("it exists and is {kind}; kinsym replaces only regular files"),
+            ))
+        }
+    }
+}
+
 /// Writes `bytes` to `path` whole: into [`temporary_beside`]`(path)`, then renamed over
-/// `path`. On error the temporary file is removed and `path` is as it was.
+/// `path`. On error the temporary file is removed and `path` is as it was; a target that is
+/// not a regular file is refused ([`check_replaceable`]).
 pub fn write_whole(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    check_replaceable(path)?;
     let temporary = temporary_beside(path);
     let result = fs::write(&temporary, bytes).and_then(|()| fs::rename(&temporary, path));
     if result.is_err() {
@@ -34,12 +64,16 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> io::Result<()> {
     result
 }
 
-/// Writes a set of files as one step: every file goes to its temporary first, and only when
-/// all of them are written are they renamed over their targets. A failed write leaves no
-/// target changed and no temporary behind; the error names the path that failed.
+/// Writes a set of files as one step: every target is checked ([`check_replaceable`]), every
+/// file goes to its temporary, and only when all of them are written are they renamed over
+/// their targets. A refused target or a failed write leaves no target changed and no temporary
+/// behind; the error names the path that failed.
 pub fn write_all_whole<P: AsRef<Path>, B: AsRef<[u8]>>(
     files: &[(P, B)],
 ) -> Result<(), (PathBuf, io::Error)> {
+    for (path, _) in files {
+        check_replaceable(path.as_ref()).map_err(|e| (path.as_ref().to_path_buf(), e))?;
+    }
     let mut written: Vec<PathBuf> = Vec::with_capacity(files.len());
     let clean = |written: &[PathBuf]| {
         for t in written {
@@ -97,16 +131,34 @@ mod tests {
     }
 
     #[test]
-    fn a_failed_rename_keeps_the_old_target_and_removes_the_temporary() {
-        // The target is a non-empty directory: the temporary file is written, the rename
-        // over a directory fails, and nothing of the attempt may remain.
-        let dir = scratch("fail");
+    fn targets_that_are_not_regular_files_are_refused() {
+        let dir = scratch("special");
         let target = dir.join("d");
         fs::create_dir(&target).unwrap();
         fs::write(target.join("inside"), "kept").unwrap();
-        assert!(write_whole(&target, b"new").is_err());
-        assert_eq!(entries(&dir), ["d"]);
+        let err = write_whole(&target, b"new").unwrap_err();
+        assert!(err.to_string().contains("is a directory"), "{err}");
+        let link = dir.join("link.svg");
+        std::os::unix::fs::symlink(target.join("inside"), &link).unwrap();
+        let err = write_whole(&link, b"new").unwrap_err();
+        assert!(err.to_string().contains("symbolic link"), "{err}");
+        let err = write_whole(Path::new("/dev/null"), b"new").unwrap_err();
+        assert!(err.to_string().contains("special file"), "{err}");
+        assert_eq!(entries(&dir), ["d", "link.svg"]);
         assert_eq!(fs::read_to_string(target.join("inside")).unwrap(), "kept");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_set_with_a_directory_among_its_targets_changes_nothing() {
+        // A directory where report.md should go: found before any rename, so the figures
+        // written before it in the list are not left behind.
+        let dir = scratch("setdir");
+        fs::create_dir(dir.join("report.md")).unwrap();
+        let files = [(dir.join("fig.svg"), "svg"), (dir.join("report.md"), "md")];
+        let (failed, _) = write_all_whole(&files).unwrap_err();
+        assert_eq!(failed, dir.join("report.md"));
+        assert_eq!(entries(&dir), ["report.md"]);
         fs::remove_dir_all(&dir).unwrap();
     }
 

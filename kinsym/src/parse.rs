@@ -29,6 +29,12 @@ const MAX_DEPTH: usize = 256;
 /// range of `f64` (whose largest value is below 2¹⁰²⁴), beyond any meaningful input.
 const MAX_CONSTANT_BITS: u64 = 1 << 11;
 
+/// The largest |n| of a power `x^n` of a non-constant expression. Powers such as
+/// `sin(q2)^2147483647` were accepted and then made the normal form allocate tens of gigabytes,
+/// `q2^-2147483648` overflowed in differentiation, and `cos(q3)^2147483647` underflows at every
+/// configuration; 4096 is far beyond any objective and keeps expansions small.
+const MAX_EXPONENT: u32 = 1 << 12;
+
 /// What an identifier stands for, as decided by the resolver of [`parse_with`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Resolution {
@@ -120,7 +126,9 @@ impl fmt::Display for ParseErrorKind {
             ParseErrorKind::BadExponent => {
                 write!(f, "exponent must be an integer or half-integer constant")
             }
-            ParseErrorKind::ExponentOverflow => write!(f, "exponent out of range"),
+            ParseErrorKind::ExponentOverflow => {
+                write!(f, "exponent out of range (at most ±{MAX_EXPONENT} on a non-constant base)")
+            }
             ParseErrorKind::DivisionByZero => write!(f, "division by zero"),
             ParseErrorKind::Rejected(message) => write!(f, "{message}"),
             ParseErrorKind::WrongArity { function, expected, found } => {
@@ -618,7 +626,27 @@ impl<'t> Parser<'_, 't, '_> {
         if self.constant_bits(parsed.0) > MAX_CONSTANT_BITS {
             return Err(self.error(ParseErrorKind::ConstantTooLarge, parsed.1));
         }
+        if self.largest_exponent(parsed.0) > MAX_EXPONENT {
+            return Err(self.error(ParseErrorKind::ExponentOverflow, parsed.1));
+        }
         Ok(parsed)
+    }
+
+    /// The largest |exponent| of a power that folding can have just produced at `id`: the node
+    /// itself, or a factor of a product, or such a power in a term of a sum.
+    fn largest_exponent(&self, id: ExprId) -> u32 {
+        let power = |id: ExprId| match self.graph.node(id) {
+            Node::Pow(_, e) => e.unsigned_abs(),
+            _ => 0,
+        };
+        let factors = |id: ExprId| match self.graph.node(id) {
+            Node::Mul(factors) => factors.iter().map(|&f| power(f)).max().unwrap_or(0),
+            _ => power(id),
+        };
+        match self.graph.node(id) {
+            Node::Add(terms) => terms.iter().map(|&t| factors(t)).max().unwrap_or(0),
+            _ => factors(id),
+        }
     }
 
     /// The bits of the largest constant that folding can have just produced at `id`: the node
@@ -876,7 +904,13 @@ mod tests {
         assert_eq!(kind_at("q1^(1/3)"), (K::BadExponent, 4));
         assert_eq!(kind_at("q1^pi"), (K::BadExponent, 4));
         assert_eq!(kind_at("q1^3000000000"), (K::ExponentOverflow, 4));
-        assert_eq!(kind_at("(q1^65536)^65536"), (K::ExponentOverflow, 12));
+        // Powers of non-constant bases: the column is the start of the offending power.
+        assert_eq!(kind_at("(q1^65536)^65536"), (K::ExponentOverflow, 2));
+        assert_eq!(kind_at("(q1^64)^65"), (K::ExponentOverflow, 1));
+        assert_eq!(kind_at("q2^-2147483648"), (K::ExponentOverflow, 1));
+        assert_eq!(kind_at("1 + sin(q2)^2147483647"), (K::ExponentOverflow, 5));
+        assert_eq!(kind_at("q1^4096*q1"), (K::ExponentOverflow, 1));
+        assert!(parse(&mut Graph::new(), "q1^4096 + q2^-4096").is_ok());
         assert_eq!(kind_at("1 + 10^999999999"), (K::ExponentOverflow, 8));
         assert_eq!(kind_at("q1/(q2 - q2)"), (K::DivisionByZero, 4));
         assert_eq!(kind_at("1 + 0^-1"), (K::DivisionByZero, 5));

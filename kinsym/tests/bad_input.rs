@@ -79,6 +79,18 @@ const URDF_NEWLINE_NAMES: &str = r#"<robot name="t">
   <joint name="j&#10;1" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/></joint>
 </robot>"#;
 
+/// A valid planar 3R spec.
+const PLANAR3: &str = "convention = \"planar\"\n[[joint]]\nlength = 1\n[[joint]]\nlength = 1\n[[joint]]\nlength = 1\n";
+/// Two revolute joints, the second mimicking the first.
+const URDF_MIMIC: &str = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/><mimic joint="j1" multiplier="2"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+/// A revolute joint whose limits are the wrong way round.
+const URDF_INVERTED_LIMITS: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="1.0" upper="0.2" effort="1" velocity="1"/></joint></robot>"#;
+/// A revolute joint with a NaN lower limit.
+const URDF_NAN_LIMIT: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="nan" upper="0.2" effort="1" velocity="1"/></joint></robot>"#;
 /// A URDF whose only joint is fixed.
 const URDF_FIXED_ONLY: &str = r#"<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#;
 /// The `urdf` fuzzer's find: an attribute `:y` under a default namespace (a panic in urdf-rs's
@@ -94,7 +106,13 @@ const CIRCLE: &str = "circle:1.5,0,0.5";
 
 /// The rows whose files are fixed text.
 fn rows() -> Vec<Row> {
+    // A planar preset of 65 unit links, one past what a derivation handles.
+    let many: &'static str =
+        Box::leak(format!("planar:{}", vec!["1"; 65].join(",")).into_boxed_str());
+    let many_args: &'static [&'static str] =
+        Box::leak(vec!["derive", "--robot", many, "--objective", "q2^2"].into_boxed_slice());
     vec![
+        row("65 joints", many_args, &[], "the robot has 65 joints; kinsym derives solvers for at most 64"),
         // Robot specs.
         row("empty spec", &["derive", "--robot", "empty.toml", "--objective", OBJ], &[("empty.toml", "")], "empty.toml:1:1: the spec is empty"),
         row("comment-only spec", &["derive", "--robot", "c.toml", "--objective", OBJ], &[("c.toml", "# nothing\n\n")], "the spec is empty"),
@@ -123,6 +141,9 @@ fn rows() -> Vec<Row> {
         row("URDF without joints", &["derive", "--robot", "one.urdf", "--objective", OBJ], &[("one.urdf", "<robot name=\"r\"><link name=\"a\"/></robot>")], "link 'a' is the parent of no joint, so no tip link hangs below it"),
         row("URDF with fixed joints only", &["derive", "--robot", "f.urdf", "--objective", OBJ], &[("f.urdf", URDF_FIXED_ONLY)], "the chain has no revolute or prismatic joints"),
         row("URDF attribute with an empty namespace prefix", &["derive", "--robot", "ns.urdf", "--objective", OBJ], &[("ns.urdf", URDF_EMPTY_PREFIX)], "line 1, column 72: attribute ':y' of <c> has an empty namespace prefix"),
+        row("URDF mimic joint", &["derive", "--robot", "m.urdf", "--objective", OBJ], &[("m.urdf", URDF_MIMIC)], "joint 'j2' mimics joint 'j1': coupled (mimic) joints are not supported"),
+        row("URDF limits lower above upper", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_INVERTED_LIMITS)], "joint 'j1': lower limit 1 is above upper limit 0.2"),
+        row("URDF NaN limit", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_NAN_LIMIT)], "lower limit of joint 'j1' must be finite, found NaN"),
         row("URDF base and tip on a preset", &["derive", "--robot", "planar3r", "--base", "a", "--objective", OBJ], &[], "apply only to urdf robots"),
         // Objectives.
         Row { caret: true, ..row("objective divides by a literal zero", &["derive", "--robot", "planar3r", "--objective", "q2/(q3 - q3)"], &[], "division by zero") },
@@ -135,8 +156,17 @@ fn rows() -> Vec<Row> {
         Row { caret: true, ..row("objective with an unknown name", &["derive", "--robot", "planar3r", "--objective", "r1*q1"], &[], "unknown name 'r1'") },
         Row { caret: true, ..row("objective syntax", &["derive", "--robot", "planar3r", "--objective", "sin(q1"], &[], "unbalanced parenthesis") },
         Row { caret: true, ..row("objective exponent overflow", &["derive", "--robot", "planar3r", "--objective", "q1^99999999999"], &[], "out of range") },
+        Row { caret: true, ..row("objective power too large for expansion", &["derive", "--robot", "planar3r", "--objective", "sin(q2)^2147483647"], &[], "exponent out of range (at most ±4096 on a non-constant base)") },
+        Row { caret: true, ..row("objective exponent i32::MIN", &["derive", "--robot", "planar3r", "--objective", "q2^-2147483648"], &[], "exponent out of range") },
+        row("task with dependent coordinates", &["derive", "--robot", "planar4r", "--task", "position", "--objective", OBJ], &[], "the task's 3 coordinates are not independent for this robot"),
+        row("emit with --param", &["emit", "--robot", "planar:r1,1,1", "--objective", OBJ, "--param", "r1=1"], &[], "emit: --param is not applied to generated code"),
+        row("option given twice (clap, one line)", &["derive", "--robot", "planar3r", "--robot", "planar4r", "--objective", OBJ], &[], "the argument '--robot <ROBOT>' cannot be used multiple times (see kinsym --help)"),
+        row("negative --cycles (clap, one line)", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "-1"], &[], "unexpected argument '-1' found"),
+        row("--cycles beyond the bound", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "18446744073709551615"], &[], "--cycles 18446744073709551615: at most 1000000 cycles"),
         row("no redundancy", &["derive", "--robot", "planar3r", "--task", "planar-pose", "--objective", OBJ], &[], "no redundancy"),
         // Numbers on the command line.
+        row("eval where the objective leaves its domain", &["eval", "--robot", "planar3r", "--objective", "sqrt(q3)", "--at", "0.3,0.7,-0.4"], &[], "is not finite there (NaN or ±inf"),
+        row("eval where the kinematics overflow", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "1e308,1e308,1e308"], &[], "--at 1e308,1e308,1e308: "),
         row("NaN joint value", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,NaN,0.3"], &[], "--at: 'NaN' is not finite"),
         row("infinite task velocity", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--xdot", "inf,0"], &[], "--xdot: 'inf' is not finite"),
         row("wrong joint count", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2"], &[], "the robot has 3 joints, got 2 values"),
@@ -162,6 +192,9 @@ fn rows() -> Vec<Row> {
         // Output paths: checked before any work, and nothing left behind.
         Row { outputs: &["missing/map.svg"], ..row("map into a missing directory", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "missing/map.svg"], &[], "--out missing/map.svg: the directory missing does not exist") },
         Row { outputs: &["file.txt/map.svg"], ..row("map into a file", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "file.txt/map.svg"], &[("file.txt", "x")], "file.txt is not a directory") },
+        row("map onto its own robot spec", &["map", "--robot", "spec.toml", "--objective", OBJ, "--resolution", "10", "--out", "spec.toml"], &[("spec.toml", PLANAR3)], "--out spec.toml: is the input spec.toml; choose another file"),
+        row("simulate plot onto a special file", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--plot", "/dev/null"], &[], "--plot /dev/null: it exists and is a special file (a device, FIFO or socket); kinsym replaces only regular files"),
+        row("map to standard output", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "-"], &[], "--out -: output goes to a named file, not to standard output"),
         row("map onto a directory", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "{dir}"], &[], "is a directory, expected a file name"),
         Row { outputs: &["map.svg"], ..row("map resolution out of range", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "5", "--out", "map.svg"], &[], "--resolution must be between 10 and 2000") },
         Row { outputs: &["none/plot.svg"], ..row("simulate plot into a missing directory", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "pseudoinverse", "--plot", "none/plot.svg"], &[], "--plot none/plot.svg: the directory none does not exist") },

@@ -90,6 +90,25 @@ pub enum KinematicsError {
         /// The type, as written in the source.
         kind: String,
     },
+    /// A URDF joint on the chain that mimics another: its motion is tied to that joint's, and
+    /// kinsym's chains have independent joints only.
+    #[error("joint '{}' mimics joint '{}': coupled (mimic) joints are not supported; remove the <mimic> or make the joint fixed", Line(.joint), Line(.of))]
+    Mimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it follows.
+        of: String,
+    },
+    /// URDF joint limits with the lower bound above the upper one.
+    #[error("joint '{}': lower limit {lower} is above upper limit {upper}", Line(.joint))]
+    BadLimits {
+        /// The joint.
+        joint: String,
+        /// The lower bound.
+        lower: f64,
+        /// The upper bound.
+        upper: f64,
+    },
     /// A joint axis of zero length.
     #[error("joint '{}' has a zero axis", Line(.joint))]
     ZeroAxis {

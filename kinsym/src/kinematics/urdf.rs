@@ -231,9 +231,26 @@ fn add_joint(
     let origin = Transform::from_xyz_rpy(graph, xyz, rpy);
     builder.fixed(graph, origin);
     let Some(kind) = kind else { return Ok(()) };
+    if let Some(mimic) = &joint.mimic {
+        return Err(KinematicsError::Mimic { joint: name.clone(), of: mimic.joint.clone() });
+    }
     let l = &joint.limit;
-    let bounded = l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper;
     let continuous = joint.joint_type == urdf_rs::JointType::Continuous;
+    if !continuous {
+        for (which, value) in [("lower", l.lower), ("upper", l.upper)] {
+            if value.is_nan() {
+                return Err(non_finite(format!("{which} limit of joint '{name}'"), value));
+            }
+        }
+        if l.lower > l.upper {
+            return Err(KinematicsError::BadLimits {
+                joint: name.clone(),
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
+    }
+    let bounded = l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper;
     let limits = (bounded && !continuous).then_some((l.lower, l.upper));
     let axis = unit_axis(graph, joint)?;
     let offset = graph.int(0);

@@ -136,6 +136,15 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             }
             let e = evaluator.at(&q, &xdot)?;
             let json = e.to_json();
+            // q̇ may be missing at a singularity, with its reason under qdot_errors; every other
+            // quantity must be a number, or the run fails naming it (JSON prints NaN as null).
+            if let Some(object) = json.as_object() {
+                if let Some((key, _)) =
+                    object.iter().find(|(k, v)| !k.starts_with("qdot") && has_null(v))
+                {
+                    bail!("--at {at}: {key} is not finite there (NaN or ±inf: the objective or the kinematics leave their domain or overflow at this configuration)");
+                }
+            }
             let text = match format {
                 EvalFormat::Json => serde_json::to_string_pretty(&json)?,
                 EvalFormat::Text => json
@@ -154,6 +163,11 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         }
         Command::Simulate(args) => simulate::run(&args, out)?,
         Command::Emit { problem, name, stats } => {
+            if problem.param.is_some() {
+                // Code generation bakes the robot into the kernels; --param only binds values
+                // for numeric evaluation (eval, poles, map, simulate).
+                bail!("emit: --param is not applied to generated code; write the parameter values into the robot spec (or a planar:1,0.8,… preset) instead");
+            }
             let d = derive(&mut graph, &problem)?;
             if stats {
                 out.write_all(kinsym::emit::stats(&mut graph, &d)?.as_bytes())?;
@@ -170,6 +184,16 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Map(args) => map::run(args, out)?,
     }
     Ok(())
+}
+
+/// Whether a JSON value is, or holds, a `null` (how serde_json writes NaN and ±inf).
+fn has_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => true,
+        serde_json::Value::Array(items) => items.iter().any(has_null),
+        serde_json::Value::Object(map) => map.values().any(has_null),
+        _ => false,
+    }
 }
 
 /// A message with its control characters (line breaks quoted from the input) escaped, except
@@ -207,7 +231,26 @@ fn one_line(err: &anyhow::Error) -> String {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version: clap's own text on stdout.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // A usage error: clap's first line (`error: …`), then where to look, on one line
+            // like every other error (clap adds the usage and a tip on further lines).
+            let rendered = e.render().to_string();
+            let first = rendered
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("error: invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("error: {first} (see kinsym --help)");
+            return ExitCode::from(2);
+        }
+    };
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
     match run(cli, &mut lock) {

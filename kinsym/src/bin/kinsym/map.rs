@@ -31,7 +31,7 @@ pub struct MapArgs {
 /// Runs `kinsym map`.
 pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     let start = Instant::now();
-    crate::output::check_file(&args.out, "--out")?;
+    crate::output::check_file(&args.out, "--out", &[args.problem.robot.as_ref()])?;
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
     let params = parse_params(args.problem.param.as_deref())?;

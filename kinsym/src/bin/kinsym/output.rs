@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::Path;
 
-use kinsym::output::{parent_of, write_whole};
+use kinsym::output::{check_replaceable, parent_of, write_whole};
 
 use anyhow::{bail, Context as _, Result};
 
@@ -28,9 +28,25 @@ fn probe_directory(dir: &Path, flag: &str, path: &Path) -> Result<()> {
 
 /// Fails unless `path` can be written as a file: it is not a directory, and its directory
 /// exists and accepts new files. `flag` names the option in the message (`--out`).
-pub fn check_file(path: &Path, flag: &str) -> Result<()> {
+/// `inputs` are the files the run reads (the robot spec): writing over one of them is refused.
+pub fn check_file(path: &Path, flag: &str, inputs: &[&Path]) -> Result<()> {
+    if path.as_os_str() == "-" {
+        bail!("{flag} -: output goes to a named file, not to standard output; give a file name");
+    }
     if path.is_dir() {
         bail!("{flag} {}: is a directory, expected a file name", path.display());
+    }
+    check_replaceable(path).with_context(|| format!("{flag} {}", path.display()))?;
+    if let Ok(target) = fs::canonicalize(path) {
+        for input in inputs {
+            if fs::canonicalize(input).is_ok_and(|i| i == target) {
+                bail!(
+                    "{flag} {}: is the input {}; choose another file",
+                    path.display(),
+                    input.display()
+                );
+            }
+        }
     }
     probe_directory(&parent_of(path), flag, path)
 }

@@ -42,7 +42,7 @@ pub struct SimulateArgs {
     /// paths with 3 coordinates at the tip orientation of --guess, or cone:… at its position.
     #[arg(long, allow_hyphen_values = true)]
     path: String,
-    /// The number of cycles (1 for an open path).
+    /// The number of cycles (1 for an open path; at most 1 000 000).
     #[arg(long, default_value_t = 1)]
     cycles: usize,
     /// extended_jacobian, generalized_inverse, pseudoinverse, null_space, dls, functional,
@@ -369,11 +369,21 @@ fn crossing_warnings(
     warnings
 }
 
+/// The most cycles one run may ask for: enough for any repeatability study, and a bound on the
+/// per-cycle records every law keeps (an unbounded count filled memory before any output).
+const MAX_CYCLES: usize = 1_000_000;
+
 /// Runs `kinsym simulate`.
 pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let laws_wanted = parse_laws(&args.law)?;
     if args.cycles == 0 {
         bail!("--cycles must be at least 1");
+    }
+    if args.cycles > MAX_CYCLES {
+        bail!(
+            "--cycles {}: at most {MAX_CYCLES} cycles (each law keeps per-cycle metrics)",
+            args.cycles
+        );
     }
     if !(args.period.is_finite() && args.period > 0.0) {
         bail!("--period must be finite and positive, got {}", args.period);
@@ -385,7 +395,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
         bail!("--gain must be finite and ≥ 0, got {}", args.gain);
     }
     if let Some(file) = &args.plot {
-        crate::output::check_file(file, "--plot")?;
+        crate::output::check_file(file, "--plot", &[args.problem.robot.as_ref()])?;
     }
     let mut graph = Graph::new();
     let p = &args.problem;
