@@ -92,6 +92,9 @@ pub enum ParseErrorKind {
     DivisionByZero,
     /// The resolver rejected an identifier, with this message.
     Rejected(String),
+    /// A function of constants that has no finite real value (`sqrt(-1)`, `ln(0)`,
+    /// `exp(1000)` overflowing), with the call as written.
+    Undefined(String),
     /// A function called with the wrong number of arguments.
     WrongArity {
         /// The function's name.
@@ -131,6 +134,9 @@ impl fmt::Display for ParseErrorKind {
             }
             ParseErrorKind::DivisionByZero => write!(f, "division by zero"),
             ParseErrorKind::Rejected(message) => write!(f, "{message}"),
+            ParseErrorKind::Undefined(text) => {
+                write!(f, "'{text}' has no finite real value")
+            }
             ParseErrorKind::WrongArity { function, expected, found } => {
                 let s = if *expected == 1 { "" } else { "s" };
                 write!(f, "function '{function}' takes {expected} argument{s}, found {found}")
@@ -752,6 +758,14 @@ impl<'t> Parser<'_, 't, '_> {
             }
         };
         let id = result.map_err(|e| self.graph_error(e, span.clone()))?;
+        // A call on constants alone must have a real value: otherwise it would print as a
+        // formula (`√(−1)`) and turn every later evaluation into NaN.
+        if let Ok(value) = crate::eval::evaluate(self.graph, id, &[]) {
+            if !value.is_finite() {
+                let text = self.lexer.text.get(span.clone()).unwrap_or(name).to_owned();
+                return Err(self.error(ParseErrorKind::Undefined(text), span));
+            }
+        }
         Ok((id, span))
     }
 }
@@ -911,6 +925,11 @@ mod tests {
         assert_eq!(kind_at("1 + sin(q2)^2147483647"), (K::ExponentOverflow, 5));
         assert_eq!(kind_at("q1^4096*q1"), (K::ExponentOverflow, 1));
         assert!(parse(&mut Graph::new(), "q1^4096 + q2^-4096").is_ok());
+        // Functions of constants without a real value.
+        assert_eq!(kind_at("q1*sqrt(-1)"), (K::Undefined("sqrt(-1)".into()), 4));
+        assert_eq!(kind_at("ln(0) + q2"), (K::Undefined("ln(0)".into()), 1));
+        assert_eq!(kind_at("q2*exp(1000)"), (K::Undefined("exp(1000)".into()), 4));
+        assert!(parse(&mut Graph::new(), "sqrt(2)*q1 + ln(3) + sqrt(q1)").is_ok());
         assert_eq!(kind_at("1 + 10^999999999"), (K::ExponentOverflow, 8));
         assert_eq!(kind_at("q1/(q2 - q2)"), (K::DivisionByZero, 4));
         assert_eq!(kind_at("1 + 0^-1"), (K::DivisionByZero, 5));

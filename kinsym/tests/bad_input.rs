@@ -163,6 +163,8 @@ fn rows() -> Vec<Row> {
         row("option given twice (clap, one line)", &["derive", "--robot", "planar3r", "--robot", "planar4r", "--objective", OBJ], &[], "the argument '--robot <ROBOT>' cannot be used multiple times (see kinsym --help)"),
         row("negative --cycles (clap, one line)", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "-1"], &[], "unexpected argument '-1' found"),
         row("--cycles beyond the bound", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--cycles", "18446744073709551615"], &[], "--cycles 18446744073709551615: at most 1000000 cycles"),
+        Row { caret: true, ..row("objective with an undefined constant", &["derive", "--robot", "planar3r", "--objective", "q1*sqrt(-1)"], &[], "'sqrt(-1)' has no finite real value at column 4") },
+        row("link length without a real value", &["derive", "--robot", "planar:ln(0),1,1", "--objective", OBJ], &[], "'ln(0)' has no finite real value"),
         row("no redundancy", &["derive", "--robot", "planar3r", "--task", "planar-pose", "--objective", OBJ], &[], "no redundancy"),
         // Numbers on the command line.
         row("eval where the objective leaves its domain", &["eval", "--robot", "planar3r", "--objective", "sqrt(q3)", "--at", "0.3,0.7,-0.4"], &[], "is not finite there (NaN or ±inf"),

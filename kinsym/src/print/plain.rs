@@ -131,10 +131,34 @@ mod roundtrip {
     use crate::number::Rational;
     use crate::parse::parse;
 
+    /// Whether some symbol-free subexpression of `e` evaluates to a non-finite value.
+    fn has_undefined_constant(g: &Graph, e: ExprId) -> bool {
+        use crate::expr::Node;
+        if crate::eval::evaluate(g, e, &[]).is_ok_and(|v| !v.is_finite()) {
+            return true;
+        }
+        match g.node(e) {
+            Node::Add(children) | Node::Mul(children) => {
+                children.iter().any(|&c| has_undefined_constant(g, c))
+            }
+            Node::Pow(b, _) | Node::Func(_, b) => has_undefined_constant(g, *b),
+            Node::Const(_) | Node::Sym(_) => false,
+        }
+    }
+
     #[track_caller]
     fn check(g: &mut Graph, e: ExprId) {
         let text = plain(g, e);
-        let back = parse(g, &text).unwrap_or_else(|err| panic!("'{text}' does not parse: {err}"));
+        let back = match parse(g, &text) {
+            Ok(back) => back,
+            // The parser refuses a function of constants without a real value; the random
+            // expression must then really hold one (some constant part evaluates non-finite).
+            Err(err) if matches!(err.kind, crate::parse::ParseErrorKind::Undefined(_)) => {
+                assert!(has_undefined_constant(g, e), "'{text}' was refused as undefined: {err}");
+                return;
+            }
+            Err(err) => panic!("'{text}' does not parse: {err}"),
+        };
         assert_eq!(back, e, "'{text}' parses to '{}'", plain(g, back));
     }
 
