@@ -190,6 +190,10 @@ fn rows() -> Vec<Row> {
         row("malformed path", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1,2"], &[], "--path circle: expected 2 centre coordinates and a radius, got 2 numbers"),
         row("negative radius", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1.5,0,-0.5"], &[], "radius"),
         row("open path run twice", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "line:1.5,0,1.6,0", "--cycles", "2"], &[], "is open and runs once"),
+        row("degenerate ellipse", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "ellipse:1.5,0,0.5,0"], &[], "the second semi-axis must be finite and positive, got 0"),
+        row("parameter given twice", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=1,r1=2"], &[], "--param: r1 is given twice"),
+        row("parameter without a name", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "=1"], &[], "--param: a name is missing before '=1'"),
+        row("orientation path on a position task", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "cone:0.3"], &[], "--path cone: an orientation path, but this task has 2 coordinates, not an orientation"),
         row("NaN in a path", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1.5,nan,0.5"], &[], "'nan' is not finite"),
         // Output paths: checked before any work, and nothing left behind.
         Row { outputs: &["missing/map.svg"], ..row("map into a missing directory", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "missing/map.svg"], &[], "--out missing/map.svg: the directory missing does not exist") },

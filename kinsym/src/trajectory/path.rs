@@ -80,6 +80,15 @@ impl Ellipse {
         if m < 2 {
             return Err(invalid(format!("an ellipse needs at least 2 coordinates, got {m}")));
         }
+        for (name, v) in [("first", a), ("second", b)] {
+            // Zero gives a segment or a point, a negative length the same ellipse traced
+            // backwards: neither is what the command line says.
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(format!(
+                    "the {name} semi-axis must be finite and positive, got {v}"
+                )));
+            }
+        }
         Ellipse::in_plane(center, &(unit(m, 0) * a), &(unit(m, 1) * b), period)
     }
 

@@ -70,9 +70,20 @@ pub fn parse_params(text: Option<&str>) -> Result<Vec<(String, f64)>> {
             if !v.is_finite() {
                 bail!("--param: {} = {} is not finite", name.trim(), value.trim());
             }
+            if name.trim().is_empty() {
+                bail!("--param: a name is missing before '={}'", value.trim());
+            }
             Ok((name.trim().to_owned(), v))
         })
-        .collect()
+        .collect::<Result<Vec<(String, f64)>>>()
+        .and_then(|params| {
+            for (i, (name, _)) in params.iter().enumerate() {
+                if params[..i].iter().any(|(n, _)| n == name) {
+                    bail!("--param: {name} is given twice");
+                }
+            }
+            Ok(params)
+        })
 }
 
 /// Loads the robot and derives everything for the objective.

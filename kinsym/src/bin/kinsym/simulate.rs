@@ -179,8 +179,10 @@ fn vector_path(kind: &str, body: &str, dim: usize, period: f64) -> Result<BoxedP
             let (p, q) = (freq(v[dim + 2])?, freq(v[dim + 3])?);
             Box::new(Lissajous::new(&v[..dim], (v[dim], v[dim + 1]), (p, q), TAU / 4.0, period)?)
         }
+        // `cone` is an orientation path: it is offered only for orientation and pose tasks.
+        "cone" => bail!("--path cone: an orientation path, but this task has {dim} coordinates, not an orientation; known here: circle, ellipse, line, polyline, polygon, lissajous"),
         _ => bail!(
-            "--path: unknown path '{kind}'; known: circle, ellipse, line, polyline, polygon, lissajous, cone"
+            "--path: unknown path '{kind}'; known: circle, ellipse, line, polyline, polygon, lissajous, and cone for orientation and pose tasks"
         ),
     };
     Ok(path)
