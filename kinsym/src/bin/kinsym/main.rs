@@ -115,7 +115,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         }
         Command::Eval { problem, at, xdot, format } => {
             let d = derive(&mut graph, &problem)?;
-            let params = parse_params(problem.param.as_deref())?;
+            let params = parse_params(&graph, &d, problem.param.as_deref())?;
             let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
             let evaluator = Evaluator::new(&graph, &d, &params)
                 .context("the robot has symbolic parameters: give their values with --param")?;

@@ -34,7 +34,7 @@ pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     crate::output::check_file(&args.out, "--out", &[args.problem.robot.as_ref()])?;
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
-    let params = parse_params(args.problem.param.as_deref())?;
+    let params = parse_params(&graph, &d, args.problem.param.as_deref())?;
     let exact = params
         .iter()
         .map(|(name, v)| {

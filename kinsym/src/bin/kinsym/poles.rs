@@ -37,7 +37,7 @@ pub enum PolesFormat {
 pub fn run(args: PolesArgs, out: &mut dyn Write) -> Result<()> {
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
-    let params = parse_params(args.problem.param.as_deref())?
+    let params = parse_params(&graph, &d, args.problem.param.as_deref())?
         .into_iter()
         .map(|(name, v)| {
             Rational::from_f64_decimal(v)

@@ -56,8 +56,42 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
 }
 
 /// `NAME=VALUE,…` pairs.
-pub fn parse_params(text: Option<&str>) -> Result<Vec<(String, f64)>> {
+/// Names are checked against the derivation: each must be a robot parameter (a symbol of the
+/// kinematics or the objective other than a joint), named once.
+pub fn parse_params(
+    graph: &Graph,
+    d: &Derivation,
+    text: Option<&str>,
+) -> Result<Vec<(String, f64)>> {
     let Some(text) = text else { return Ok(Vec::new()) };
+    let params = parse_pairs(text)?;
+    let mut roots: Vec<kinsym::ExprId> = d.model.jacobian.iter().flatten().copied().collect();
+    roots.extend(d.model.position);
+    roots.extend(d.model.rotation.iter().flatten());
+    roots.push(d.g);
+    let tape = kinsym::eval::Tape::new(graph, &roots);
+    let known: Vec<&str> = tape
+        .symbols()
+        .iter()
+        .filter(|&&s| s != kinsym::SymbolId::PI && !d.model.joints.contains(&s))
+        .map(|&s| graph.symbol_name(s))
+        .collect();
+    for (name, _) in &params {
+        let is_joint = d.model.joints.iter().any(|&s| graph.symbol_name(s) == name)
+            || d.model.joint_names.iter().any(|j| j == name);
+        if is_joint {
+            bail!("--param {name}: is a joint; give joint values with --at (or --guess)");
+        }
+        if !known.contains(&name.as_str()) {
+            let list = if known.is_empty() { "none".to_owned() } else { known.join(", ") };
+            bail!("--param {name}: the robot has no parameter '{name}' (its parameters: {list})");
+        }
+    }
+    Ok(params)
+}
+
+/// `NAME=VALUE,…` with finite values and distinct, non-empty names.
+fn parse_pairs(text: &str) -> Result<Vec<(String, f64)>> {
     text.split(',')
         .map(|pair| {
             let (name, value) = pair

@@ -407,7 +407,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let model = chain.model(&mut graph, task)?;
     let objective = Objective::parse(&p.objective)?;
     let d = Derivation::new(&mut graph, model, objective)?;
-    let params = parse_params(p.param.as_deref())?;
+    let params = parse_params(&graph, &d, p.param.as_deref())?;
     let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let unbound = "the robot has symbolic parameters: give their values with --param";
     let mut laws = Laws::new(&graph, &d, &params).context(unbound)?;
