@@ -186,6 +186,8 @@ fn rows() -> Vec<Row> {
         row("--period 0", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--period", "0"], &[], "--period must be finite and positive"),
         row("--tolerance NaN", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--tolerance", "NaN"], &[], "--tolerance must be finite and positive"),
         row("negative damping", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "dls", "--damping", "-1"], &[], "invalid parameter lambda = -1"),
+        row("negative CLIK gain", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--clik", "-1"], &[], "--clik must be finite and ≥ 0, got -1"),
+        row("RK4 step of 1e-300", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--integrator", "rk4", "--step", "1e-300"], &[], "--step must be finite, positive and at least 1e-9 of the period"),
         row("unknown law", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "magic"], &[], "unknown law 'magic'"),
         row("malformed path", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1,2"], &[], "--path circle: expected 2 centre coordinates and a radius, got 2 numbers"),
         row("negative radius", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:1.5,0,-0.5"], &[], "radius"),

@@ -74,7 +74,7 @@ pub struct SimulateArgs {
     /// Relative tolerance of the adaptive integrator (absolute: 1e-2 of it, in radians).
     #[arg(long, allow_hyphen_values = true, default_value_t = 1e-10)]
     tolerance: f64,
-    /// RK4 step (default: the period / 400).
+    /// RK4 step (default: the period / 400; at least 1e-9 of the period).
     #[arg(long, allow_hyphen_values = true)]
     step: Option<f64>,
     /// DLS damping λ.
@@ -395,6 +395,16 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     }
     if !(args.gain.is_finite() && args.gain >= 0.0) {
         bail!("--gain must be finite and ≥ 0, got {}", args.gain);
+    }
+    if let Some(k) = args.clik {
+        if !(k.is_finite() && k >= 0.0) {
+            bail!("--clik must be finite and ≥ 0, got {k}");
+        }
+    }
+    if let Some(h) = args.step {
+        if !(h.is_finite() && h > 0.0 && h >= args.period * 1e-9) {
+            bail!("--step must be finite, positive and at least 1e-9 of the period, got {h}");
+        }
     }
     if let Some(file) = &args.plot {
         crate::output::check_file(file, "--plot", &[args.problem.robot.as_ref()])?;
