@@ -13,6 +13,25 @@ struct Planar3r;
 #[kinsym(robot = "planar4r", objective = "sin_sq(2,3,4)")]
 struct Planar4r;
 
+/// A raw identifier (the macro's module name once panicked on `r#`) and a name that differs
+/// from `Planar3r` only in case (the module names once collided): both must compile.
+#[derive(Solver)]
+#[kinsym(robot = "planar3r", objective = "sin_sq(2,3)")]
+#[allow(non_camel_case_types, reason = "a raw identifier on purpose")]
+struct r#match;
+
+#[derive(Solver)]
+#[kinsym(robot = "planar3r", objective = "sin_sq(2,3)")]
+#[allow(clippy::upper_case_acronyms, reason = "differs from Planar3r only in case, on purpose")]
+struct PLANAR3R;
+
+#[test]
+fn raw_and_case_differing_names_derive_the_same_solver() {
+    let (q, xdot) = ([0.3, 0.7, -0.4], [0.1, -0.2]);
+    assert_eq!(r#match::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
+    assert_eq!(PLANAR3R::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
+}
+
 #[test]
 fn derived_planar3r_equals_the_build_script_solver() {
     let mut s = 0x1234_5678_u64;

@@ -350,6 +350,14 @@ fn fuzz_urdf_attribute_with_an_empty_namespace_prefix() {
         <joint name="j" type="revolute" xacro:note="kept"><parent link="a"/><child link="b"/>
           <origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint></robot>"#;
     let chain = Chain::from_urdf_str(&mut g, xacro, None, None).unwrap();
+    // Found by review: 30,000 nested elements overflowed the stack inside urdf-rs (an abort,
+    // and a rustc crash through the derive macro); nesting is bounded first.
+    let deep =
+        format!("<robot name=\"r\">{}{}</robot>", "<x>".repeat(30_000), "</x>".repeat(30_000));
+    let err = Chain::from_urdf_str(&mut g, &deep, None, None).unwrap_err().to_string();
+    // `<robot name="r">` is 16 characters and depth 1, so the 64th `<x>` (depth 65) is at
+    // column 17 + 63·3 = 206.
+    assert_eq!(err, "invalid urdf: line 1, column 206: elements nested more than 64 deep");
     assert_eq!(chain.joints().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["j"]);
 }
 

@@ -16,6 +16,7 @@ pub struct Attrs {
 pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
     let (mut robot, mut objective, mut task, mut base, mut tip) = (None, None, None, None, None);
     let mut errors: Option<syn::Error> = None;
+    let mut failed = false;
     let mut push = |e: syn::Error| match &mut errors {
         Some(all) => all.combine(e),
         None => errors = Some(e),
@@ -37,17 +38,27 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
                     "unknown kinsym attribute; expected robot, objective, task, base or tip",
                 ));
             };
-            *slot = Some(meta.value()?.parse::<LitStr>()?);
+            let value = meta.value()?.parse::<LitStr>()?;
+            if slot.is_some() {
+                return Err(syn::Error::new_spanned(
+                    &value,
+                    "this kinsym attribute is given twice; keep one",
+                ));
+            }
+            *slot = Some(value);
             Ok(())
         });
         if let Err(e) = result {
+            failed = true;
             push(e);
         }
     }
-    if robot.is_none() {
+    // After an error in an attribute, its other keys were not read: "missing" would be noise.
+    let complete = !failed;
+    if robot.is_none() && complete {
         push(syn::Error::new_spanned(&input.ident, "missing #[kinsym(robot = \"…\")]"));
     }
-    if objective.is_none() {
+    if objective.is_none() && complete {
         push(syn::Error::new_spanned(&input.ident, "missing #[kinsym(objective = \"…\")]"));
     }
     if let Some(e) = errors {

@@ -3,6 +3,7 @@
 
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+use syn::ext::IdentExt as _;
 use syn::DeriveInput;
 
 use crate::attr;
@@ -51,7 +52,9 @@ pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
     let name = ident.to_string();
     let items = kinsym::emit::solver_tokens(&mut graph, &d, &name)
         .map_err(|e| syn::Error::new_spanned(ident, e.to_string()))?;
-    let module = format_ident!("__kinsym_solver_{}", name.to_lowercase());
+    // The struct's own spelling (without `r#`), not lowercased: `Arm` and `ARM` in one module
+    // must not collide.
+    let module = format_ident!("__kinsym_solver_{}", ident.unraw());
     let (n, m) = (d.model.dof(), d.model.task_dim());
     let r = n - m;
     Ok(quote! {

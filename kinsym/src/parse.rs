@@ -154,7 +154,7 @@ impl fmt::Display for ParseErrorKind {
 impl ParseError {
     /// Boxed, so that the parser's results and stack frames stay small.
     #[cold]
-    fn new(kind: ParseErrorKind, span: Range<usize>, text: &str) -> Box<ParseError> {
+    pub(crate) fn new(kind: ParseErrorKind, span: Range<usize>, text: &str) -> Box<ParseError> {
         let column = column_of(text, span.start);
         Box::new(ParseError { kind, span, column })
     }

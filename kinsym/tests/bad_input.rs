@@ -127,6 +127,8 @@ fn rows() -> Vec<Row> {
         row("infinite preset length", &["derive", "--robot", "planar:1,1,-inf", "--objective", OBJ], &[], "a robot parameter must be finite, found 'inf'"),
         row("zero-length link", &["derive", "--robot", "z.toml", "--objective", OBJ], &[("z.toml", ZERO_LENGTH)], "z.toml:5:10: link 2 has zero length: joints 'q2' and 'q3' would coincide"),
         row("zero-length last link", &["derive", "--robot", "z.toml", "--objective", OBJ], &[("z.toml", ZERO_LAST)], "link 3 has zero length: joint 'q3' would not move the tip"),
+        row("link length overflowing f64", &["derive", "--robot", "planar:1e400,1,1", "--objective", OBJ], &[], "1e400 is not finite as a 64-bit float (inf)"),
+        row("link length underflowing f64", &["derive", "--robot", "planar:1,1e-400,1", "--objective", OBJ], &[], "1e-400 underflows to 0 as a 64-bit float"),
         row("zero-length preset link", &["derive", "--robot", "planar:1,0,1", "--objective", OBJ], &[], "link 2 has zero length"),
         row("duplicate joint names in a spec", &["derive", "--robot", "dup.toml", "--objective", OBJ], &[("dup.toml", DUPLICATE_TOML)], "duplicate joint name 'a'"),
         row("spec that is not UTF-8 text", &["derive", "--robot", "bin.toml", "--objective", OBJ], &[("bin.toml", "\u{0}\u{1}convention")], "bin.toml"),

@@ -11,7 +11,7 @@
 use crate::eval;
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::number::Rational;
-use crate::parse::{self, ParseError, Resolution};
+use crate::parse::{self, ParseError, ParseErrorKind, Resolution};
 
 /// How close a URDF value must be to 0, ±1 or a multiple of π/2 to be snapped to it.
 const SNAP_TOLERANCE: f64 = 1e-12;
@@ -64,7 +64,27 @@ fn is_joint_angle(name: &str) -> bool {
 
 /// Parses a robot parameter: a number or an expression in parameter symbols (`r1`, `l2`) and
 /// `pi`, but not in the joint angles `q1 …` (nor their spellings `θ1`, `theta1`).
+/// A constant parameter must also be a finite, and (unless exactly zero) nonzero, `f64`: the
+/// emitter writes it as one, so `1e400` would become `inf` and `1e-400` a zero-length link.
 pub(crate) fn parse_parameter(graph: &mut Graph, text: &str) -> Result<ExprId, ParseError> {
+    let e = parse_symbolic_parameter(graph, text)?;
+    if let Ok(value) = constant_value(graph, e) {
+        let exact_zero = graph.as_const(e).is_some_and(|c| c.is_zero());
+        let problem = if !value.is_finite() {
+            Some(format!("{text} is not finite as a 64-bit float ({value})"))
+        } else if value == 0.0 && !exact_zero {
+            Some(format!("{text} underflows to 0 as a 64-bit float"))
+        } else {
+            None
+        };
+        if let Some(message) = problem {
+            return Err(*ParseError::new(ParseErrorKind::Rejected(message), 0..text.len(), text));
+        }
+    }
+    Ok(e)
+}
+
+fn parse_symbolic_parameter(graph: &mut Graph, text: &str) -> Result<ExprId, ParseError> {
     parse::parse_with(graph, text, &mut |_, name| {
         if is_joint_angle(name) {
             Resolution::Reject(format!("joint angle '{name}' cannot appear in a robot parameter"))

@@ -171,7 +171,11 @@ impl Chain {
     }
 }
 
-/// Rejects element and attribute names with an empty namespace prefix (`:name`), which XML
+/// The deepest element nesting accepted. A URDF nests a handful of levels (robot, link, visual,
+/// geometry, mesh); urdf-rs recurses once per level and overflowed its stack at ~12,000.
+const MAX_URDF_DEPTH: usize = 64;
+
+/// Rejects documents nested deeper than [`MAX_URDF_DEPTH`], and element and attribute names with an empty namespace prefix (`:name`), which XML
 /// namespaces forbid. urdf-rs's XML layer (RustyXML 0.3) accepts such an attribute under a
 /// default namespace and then panics when it writes the document back out for its own
 /// parser (a fuzzing find, `tests/data/fuzz/urdf-empty-prefix.urdf`). Text the tokenizer cannot
@@ -179,10 +183,25 @@ impl Chain {
 fn check_prefixes(text: &str) -> Result<(), KinematicsError> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(text);
+    let mut depth = 0usize;
     loop {
         let at = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
         let tag = match reader.read_event() {
-            Ok(Event::Start(tag) | Event::Empty(tag)) => tag,
+            Ok(Event::Start(tag)) => {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    let (line, column) = line_column(text, at);
+                    return Err(KinematicsError::Urdf(format!(
+                        "line {line}, column {column}: elements nested more than {MAX_URDF_DEPTH} deep"
+                    )));
+                }
+                tag
+            }
+            Ok(Event::Empty(tag)) => tag,
+            Ok(Event::End(_)) => {
+                depth = depth.saturating_sub(1);
+                continue;
+            }
             Ok(Event::Eof) | Err(_) => return Ok(()),
             Ok(_) => continue,
         };

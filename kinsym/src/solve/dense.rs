@@ -21,7 +21,7 @@ const SINGULAR_RELATIVE: f64 = 1e-13;
 /// (4.3): q̇ = J_e⁻¹ [ẋ; 0] for a square J_e whose first m rows are J.
 pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector<f64>, SolveError> {
     let n = je.nrows();
-    if je.ncols() != n || xdot.len() > n {
+    if n == 0 || je.ncols() != n || xdot.len() > n {
         return Err(SolveError::Dimension(format!(
             "J_e is {}×{}, ẋ has {} entries",
             je.nrows(),
@@ -51,16 +51,37 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     }
 }
 
-/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (m < n).
+/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n). J is first
+/// scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J of
+/// entries 1e150 or 1e-160 neither overflows nor underflows; the kinematic test is
+/// σ_min ≤ 3·10⁻⁷ ‖J‖_F, which the scaling leaves unchanged.
 pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
-    check_finite(j, "J")?;
-    let sigma_min = j.singular_values().min();
-    if sigma_min <= SINGULAR_RELATIVE.sqrt() * j.norm().max(f64::MIN_POSITIVE) {
-        return Err(SolveError::Kinematic { sigma_min });
+    let (m, n) = j.shape();
+    if m == 0 || m >= n {
+        return Err(SolveError::Dimension(format!(
+            "J is {m}×{n}; the pseudoinverse law needs 0 < m < n"
+        )));
     }
-    let jjt = j * j.transpose();
-    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min })?;
-    Ok(j.transpose() * inv)
+    check_finite(j, "J")?;
+    let amax = j.amax();
+    if amax == 0.0 {
+        return Err(SolveError::Kinematic { sigma_min: 0.0 });
+    }
+    // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
+    let scale = 2f64.powi(amax.log2().floor() as i32);
+    let scaled = j / scale;
+    let sigma_min = scaled.singular_values().min();
+    if sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm() {
+        return Err(SolveError::Kinematic { sigma_min: sigma_min * scale });
+    }
+    let jjt = &scaled * scaled.transpose();
+    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: sigma_min * scale })?;
+    let pinv = scaled.transpose() * inv / scale;
+    if pinv.iter().all(|x| x.is_finite()) {
+        Ok(pinv)
+    } else {
+        Err(SolveError::NonFiniteResult("J⁺"))
+    }
 }
 
 /// (5.2)–(5.3) generalised to r ≥ 1: q̇ = J⁺ẋ − Z (∂G Z)⁻¹ ∂G J⁺ẋ, where Z (n×r) spans the null
@@ -116,6 +137,32 @@ pub fn generalized_inverse_qdot(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn pseudo_inverse_is_scale_free_and_checks_its_shape() {
+        use nalgebra::DMatrix;
+        // J = s·[[1,0,1],[0,1,1]] has J⁺ = (1/s)·[[2,−1],[−1,2],[1,1]]/3 (by hand: JJᵀ =
+        // s²[[2,1],[1,2]], its inverse [[2,−1],[−1,2]]/(3s²), times Jᵀ).
+        for s in [1.0, 1e150, 1e-160] {
+            let j = DMatrix::from_row_slice(2, 3, &[s, 0.0, s, 0.0, s, s]);
+            let p = super::pseudo_inverse(&j).unwrap();
+            let expected = [2.0, -1.0, -1.0, 2.0, 1.0, 1.0].map(|x| x / 3.0 / s);
+            for (k, (&a, &b)) in p.transpose().iter().zip(&expected).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-14 * b.abs().max(1.0 / s),
+                    "s = {s}, entry {k}: {a} vs {b}"
+                );
+            }
+        }
+        for j in [DMatrix::zeros(0, 3), DMatrix::from_element(3, 2, 1.0), DMatrix::zeros(2, 2)] {
+            assert!(
+                matches!(super::pseudo_inverse(&j), Err(super::SolveError::Dimension(_))),
+                "{j}"
+            );
+        }
+        let e = super::extended_jacobian_qdot(&DMatrix::zeros(0, 0), &[]);
+        assert!(matches!(e, Err(super::SolveError::Dimension(_))), "{e:?}");
+    }
+
     use super::*;
 
     #[test]
