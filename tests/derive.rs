@@ -25,11 +25,18 @@ struct r#match;
 #[allow(clippy::upper_case_acronyms, reason = "differs from Planar3r only in case, on purpose")]
 struct PLANAR3R;
 
+/// From a spec file (its path relative to this crate's manifest; the generated module includes
+/// its bytes, so cargo rebuilds when the spec changes).
+#[derive(Solver)]
+#[kinsym(robot = "kinsym/robots/planar3r.toml", objective = "sin_sq(2,3)")]
+struct FromSpec;
+
 #[test]
 fn raw_and_case_differing_names_derive_the_same_solver() {
     let (q, xdot) = ([0.3, 0.7, -0.4], [0.1, -0.2]);
     assert_eq!(r#match::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
     assert_eq!(PLANAR3R::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
+    assert_eq!(FromSpec::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
 }
 
 #[test]
