@@ -152,6 +152,23 @@ fn overflowing_inputs_are_errors_not_infinities() {
     }
 }
 
+/// Found by review: the generated `Solver` called an overflow "algorithmic singularity" with a
+/// healthy det J_e, and accepted a `min_relative_det` of NaN (then refused every q).
+#[test]
+fn the_generated_solver_names_overflow_and_bad_thresholds() {
+    use generated::planar3r_sin_sq::{qdot_with_bound, Solver};
+    let (q, xdot) = ([0.3, 0.8, 0.8], [1e308, 1e308]);
+    let (_, det, bound) = qdot_with_bound(&q, &[0.0, 0.0]);
+    assert!(det.abs() / bound > 1e-3, "q is far from singular: det {det}, bound {bound}");
+    let r = Solver::default().solve(&q, &xdot);
+    assert!(matches!(r, Err(SolveError::NonFiniteResult(_))), "{r:?}");
+    for bad in [f64::NAN, 0.0, 1.0, 2.0, -1e-3] {
+        let r = Solver { min_relative_det: bad }.solve(&q, &[0.1, 0.1]);
+        assert!(matches!(r, Err(SolveError::InvalidParameter { .. })), "{bad}: {r:?}");
+    }
+    assert!(Solver::default().solve(&q, &[0.1, 0.1]).is_ok());
+}
+
 #[test]
 fn the_svd_laws_report_an_overflow_as_such() {
     use kinsym::solve::{DampedLeastSquares, NullSpaceGradient, PseudoInverse, VectorTask};

@@ -694,17 +694,27 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         }
 
         impl Solver {
-            /// q̇ at q for the task velocity ẋ, or why it cannot be had: a non-finite input, or
-            /// |det J_e| below `min_relative_det` times its bound (an algorithmic or kinematic
-            /// singularity).
+            /// q̇ at q for the task velocity ẋ, or why it cannot be had: `min_relative_det` outside
+            /// (0, 1), a non-finite input, |det J_e| below `min_relative_det` times its bound (an
+            /// algorithmic or kinematic singularity), or a q̇ that overflows.
             pub fn solve(&self, q: &[f64; #n], xdot: &[f64; #m]) -> ::core::result::Result<[f64; #n], ::kinsym::solve::SolveError> {
+                if !(self.min_relative_det > 0.0 && self.min_relative_det < 1.0) {
+                    return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
+                        name: "min_relative_det",
+                        value: self.min_relative_det,
+                        reason: "must lie in (0, 1)",
+                    });
+                }
                 if !q.iter().chain(xdot.iter()).all(|x| x.is_finite()) {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::NonFinite("q or ẋ"));
                 }
                 let (qd, det, bound) = qdot_with_bound(q, xdot);
                 let relative = det.abs() / bound;
-                if !(relative > self.min_relative_det) || !qd.iter().all(|x| x.is_finite()) {
+                if !(relative > self.min_relative_det) {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic { det });
+                }
+                if !qd.iter().all(|x| x.is_finite()) {
+                    return ::core::result::Result::Err(::kinsym::solve::SolveError::NonFiniteResult("q̇"));
                 }
                 ::core::result::Result::Ok(qd)
             }
