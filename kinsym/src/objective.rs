@@ -278,7 +278,8 @@ fn builtin(
                     let q = graph.sym(q);
                     let mid = limits
                         .and_then(|(lo, hi)| {
-                            crate::number::Rational::from_f64_decimal((lo + hi) / 2.0)
+                            // Halves first: (lo + hi) overflows for limits near ±f64::MAX.
+                            crate::number::Rational::from_f64_decimal(lo / 2.0 + hi / 2.0)
                         })
                         .unwrap_or(crate::number::Rational::ZERO);
                     let mid = graph.constant(mid);
@@ -350,6 +351,26 @@ mod tests {
         assert_eq!(Objective::parse("  "), Err(ObjectiveError::Empty));
         assert!(matches!(Objective::parse("sin_sq(2,x)"), Err(ObjectiveError::SinSqList(_))));
         assert!(matches!(Objective::parse("sin_sq(0)"), Err(ObjectiveError::SinSqList(_))));
+    }
+
+    #[test]
+    fn joint_centering_midpoints_survive_limits_near_f64_max() {
+        use crate::kinematics::{Chain, Task};
+        let mut g = Graph::new();
+        let one = g.int(1);
+        let chain = Chain::planar(&mut g, &[one, one]).unwrap();
+        let mut model = chain.model(&mut g, Task::PlanarPosition).unwrap();
+        // (lo + hi) / 2 overflows here; the midpoint is 1.35e308.
+        model.limits = vec![Some((1.0e308, 1.7e308)), Some((-1.0, 3.0))];
+        let mut minors = Minors::new(model.jacobian.clone());
+        let (centering, _) = Objective::parse("joint_centering")
+            .unwrap()
+            .build(&mut g, &model, &mut minors)
+            .unwrap();
+        let at_mid = crate::eval::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 1.0)]);
+        assert_eq!(at_mid, Ok(0.0));
+        let off = crate::eval::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 3.0)]);
+        assert_eq!(off, Ok(-4.0));
     }
 
     #[test]

@@ -131,6 +131,8 @@ fn rows() -> Vec<Row> {
         row("link length underflowing f64", &["derive", "--robot", "planar:1,1e-400,1", "--objective", OBJ], &[], "1e-400 underflows to 0 as a 64-bit float"),
         row("zero-length preset link", &["derive", "--robot", "planar:1,0,1", "--objective", OBJ], &[], "link 2 has zero length"),
         row("duplicate joint names in a spec", &["derive", "--robot", "dup.toml", "--objective", OBJ], &[("dup.toml", DUPLICATE_TOML)], "duplicate joint name 'a'"),
+        row("empty joint name in a spec", &["derive", "--robot", "e.toml", "--objective", OBJ], &[("e.toml", "convention = \"planar\"\n[[joint]]\nname = \"\"\nlength = 1\n")], "e.toml:3:8: a joint name is empty"),
+        row("limits without range in a spec", &["derive", "--robot", "l.toml", "--objective", OBJ], &[("l.toml", "convention = \"planar\"\n[[joint]]\nlength = 1\nlimits = [1, 1]\n")], "l.toml:4:10: limits [1, 1] leave the joint no range"),
         row("spec that is not UTF-8 text", &["derive", "--robot", "bin.toml", "--objective", OBJ], &[("bin.toml", "\u{0}\u{1}convention")], "bin.toml"),
         row("missing spec file", &["derive", "--robot", "absent.toml", "--objective", OBJ], &[], "absent.toml"),
         row("spec path is a directory", &["derive", "--robot", "{dir}/dir.toml", "--objective", OBJ], &[("dir.toml/keep", "")], "dir.toml"),
@@ -241,6 +243,7 @@ fn urdf_rows() -> Vec<(Row, Vec<(&'static str, String)>)> {
             "j2",
         ),
         urdf_row("duplicate joint names in URDF", "duplicate joint name 'j1'", "1 0 0", "j1"),
+        urdf_row("empty joint name in URDF", "a joint name is empty", "1 0 0", ""),
     ]
 }
 
@@ -339,6 +342,7 @@ fn every_bad_input_fails_with_one_clear_line_and_no_output() {
         })
         .collect();
     rows.extend(urdf_rows());
+    eprintln!("{} rows", rows.len());
     let failures: Vec<String> =
         rows.iter().enumerate().filter_map(|(i, (row, files))| check(i, row, files)).collect();
     assert!(

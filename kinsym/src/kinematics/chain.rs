@@ -4,7 +4,7 @@
 //! [`ChainBuilder`], which folds consecutive fixed transforms into one and drops identities,
 //! so that chains describing the same geometry the same way are equal element for element, and
 //! the forward kinematics multiplies as few matrices as possible. A [`Chain`] checks its own
-//! invariants when it is finished: at least one joint, unique joint names.
+//! invariants when it is finished: at least one joint, unique and non-blank joint names.
 
 use rustc_hash::FxHashSet;
 
@@ -61,13 +61,17 @@ pub struct Chain {
 }
 
 impl Chain {
-    /// A chain of the given elements; fails without joints or with duplicate joint names.
+    /// A chain of the given elements; fails without joints, with a blank joint name or with
+    /// duplicate joint names.
     pub fn new(name: &str, elements: Vec<Element>) -> Result<Chain, KinematicsError> {
         let mut seen = FxHashSet::default();
         for joint in elements.iter().filter_map(|e| match e {
             Element::Joint(j) => Some(j),
             Element::Fixed(_) => None,
         }) {
+            if joint.name.trim().is_empty() {
+                return Err(KinematicsError::EmptyJointName);
+            }
             if !seen.insert(joint.name.as_str()) {
                 return Err(KinematicsError::DuplicateJoint(joint.name.clone()));
             }
@@ -252,6 +256,11 @@ mod tests {
         let tx2 = Transform::translation(&mut g, [two, zero, zero]);
         assert_eq!(chain.elements(), &[Element::Fixed(tx2), Element::Joint(joint.clone())]);
         assert_eq!(chain.dof(), 1);
+        let blank = Joint { name: " \t".into(), ..joint.clone() };
+        assert_eq!(
+            Chain::new("t", vec![Element::Joint(blank)]),
+            Err(KinematicsError::EmptyJointName)
+        );
         let twice = vec![Element::Joint(joint.clone()), Element::Joint(joint)];
         assert_eq!(Chain::new("t", twice), Err(KinematicsError::DuplicateJoint("a".into())));
         assert_eq!(Chain::planar(&mut g, &[]), Err(KinematicsError::NoJoints));

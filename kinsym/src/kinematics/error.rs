@@ -79,6 +79,9 @@ pub enum KinematicsError {
         /// The leaf links, comma-separated.
         tips: String,
     },
+    /// A joint whose name is empty or only white space.
+    #[error("a joint name is empty")]
+    EmptyJointName,
     /// Two joints have the same name.
     #[error("duplicate joint name '{}'", Line(.0))]
     DuplicateJoint(String),

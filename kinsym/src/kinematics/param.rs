@@ -108,7 +108,7 @@ pub(crate) fn constant_value(graph: &Graph, e: ExprId) -> Result<f64, String> {
 }
 
 /// Joint limits `(lower, upper)` from two constant expressions; an error message unless both
-/// are finite constants with `lower ≤ upper`.
+/// are finite constants with `lower < upper`.
 pub(crate) fn limits(graph: &Graph, lower: ExprId, upper: ExprId) -> Result<(f64, f64), String> {
     let value = |e| {
         constant_value(graph, e)
@@ -120,6 +120,11 @@ pub(crate) fn limits(graph: &Graph, lower: ExprId, upper: ExprId) -> Result<(f64
     }
     if lo > hi {
         return Err(format!("lower limit {lo} is above upper limit {hi}"));
+    }
+    if lo == hi {
+        return Err(format!(
+            "limits [{lo}, {hi}] leave the joint no range: leave 'limits' out for a joint without limits"
+        ));
     }
     Ok((lo, hi))
 }

@@ -16,7 +16,7 @@
 //! theta = 0                        # dh only, prismatic joints: the constant joint angle
 //! offset = 0                       # dh only: the joint coordinate at q = 0 (θ₀ of a
 //!                                  #   revolute joint, d₀ of a prismatic one; default 0)
-//! limits = ["-17*pi/18", "17*pi/18"]  # optional [lower, upper], constants
+//! limits = ["-17*pi/18", "17*pi/18"]  # optional [lower, upper], constants, lower < upper
 //! ```
 //!
 //! A planar joint has only `name`, `length` (required) and `limits`: joint i turns about z and
@@ -179,7 +179,7 @@ impl Source<'_> {
         param::limits(graph, lo, hi).map(Some).map_err(|m| self.error(at, m))
     }
 
-    /// The joint's name, or `qN`; an error if an earlier joint has it.
+    /// The joint's name, or `qN`; an error if it is blank or an earlier joint has it.
     fn name(
         &self,
         name: &Option<Spanned<String>>,
@@ -190,6 +190,11 @@ impl Source<'_> {
             Some(n) => (n.get_ref().clone(), n.span().start),
             None => (format!("q{}", index + 1), 0),
         };
+        if text.trim().is_empty() {
+            return Err(
+                self.error(at, "a joint name is empty: give it a name or leave it out (qN)")
+            );
+        }
         if seen.contains(&text) {
             return Err(self.error(at, format!("duplicate joint name '{text}'")));
         }
@@ -457,6 +462,14 @@ mod tests {
         insta::assert_snapshot!(
             error("convention = \"dh\"\n[[joint]]\nlimits = [1, \"r\"]\n"),
             @"robots/bad.toml:3:10: limits must be constants, found symbol 'r'"
+        );
+        insta::assert_snapshot!(
+            error("convention = \"dh\"\n[[joint]]\nlimits = [\"pi/2\", 1.5707963267948966]\n"),
+            @"robots/bad.toml:3:10: limits [1.5707963267948966, 1.5707963267948966] leave the joint no range: leave 'limits' out for a joint without limits"
+        );
+        insta::assert_snapshot!(
+            error("convention = \"dh\"\n[[joint]]\nname = \" \"\n"),
+            @"robots/bad.toml:3:8: a joint name is empty: give it a name or leave it out (qN)"
         );
         insta::assert_snapshot!(
             error("convention = \"dh\"\ntask = \"fly\"\n[[joint]]\n"),
