@@ -293,3 +293,46 @@ fn generated_qdot_equals_the_numeric_extended_jacobian() {
     }
     assert!(compared > 300, "only {compared} comparisons");
 }
+
+/// The size estimate behind `emit::check_size` follows the tables Cramer's rule builds: the
+/// nodes created for det and the cofactor numerators of a symbolic n×n matrix (m = 2 task rows)
+/// are within a small factor of `cramer_products`, and grow from n to n + 1 as it does.
+#[test]
+fn cramer_size_estimate_tracks_the_built_tables() {
+    let mut built = Vec::new();
+    for n in [6usize, 7, 8] {
+        let mut g = kinsym::Graph::new();
+        let a: Vec<Vec<kinsym::ExprId>> =
+            (0..n).map(|i| (0..n).map(|j| g.symbol(&format!("a{i}_{j}"))).collect()).collect();
+        let xdot: Vec<kinsym::ExprId> = (0..2).map(|j| g.symbol(&format!("x{j}"))).collect();
+        let before = g.len();
+        let _ = kinsym::matrix::det(&mut g, &a);
+        let _ = emit::cramer_numerators(&mut g, &a, &xdot);
+        let nodes = (g.len() - before) as f64;
+        let estimate = emit::cramer_products(n, 2) as f64;
+        assert!(
+            (0.5..3.0).contains(&(nodes / estimate)),
+            "n = {n}: {nodes} nodes, estimate {estimate}"
+        );
+        built.push((nodes, estimate));
+    }
+    for w in built.windows(2) {
+        let (grown, predicted) = (w[1].0 / w[0].0, w[1].1 / w[0].1);
+        assert!((grown / predicted - 1.0).abs() < 0.2, "grew ×{grown}, estimate ×{predicted}");
+    }
+}
+
+/// Solvers past the budget are refused with the numbers, before any work: a planar 15R (r = 13)
+/// is emitted, a 16R is not; r = 1 needs no tables and is never refused for its size.
+#[test]
+fn emit_refuses_cramer_tables_past_the_budget() {
+    assert!(emit::check_size(15, 2).is_ok());
+    let e = emit::check_size(16, 2).unwrap_err();
+    assert!(
+        matches!(e, emit::EmitError::TooLarge { dof: 16, redundancy: 14, products: 1_572_864 }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("use the interpreted laws"), "{e}");
+    assert!(emit::check_size(20, 19).is_ok());
+    assert!(emit::check_size(20, 6).is_err());
+}

@@ -43,7 +43,7 @@ pub enum DerivationError {
         task_dim: usize,
     },
     /// More joints than [`MAX_JOINTS`].
-    #[error("the robot has {dof} joints; kinsym derives solvers for at most {MAX_JOINTS} (the minors of J are indexed by 64-bit column sets)")]
+    #[error("the robot has {dof} joints; kinsym derives solvers for at most {MAX_JOINTS} (the cost of det J_e grows like n·2ⁿ: 20 joints take about a minute and 3.5 GB)")]
     TooManyJoints {
         /// n.
         dof: usize,
@@ -138,9 +138,13 @@ impl Extension {
     }
 }
 
-/// The most joints a derivation handles: the minors of J are memoised by 64-bit column sets.
-/// (The cost grows like 2ⁿ long before that: a planar 18R takes tens of seconds.)
-pub const MAX_JOINTS: usize = 64;
+/// The most joints a derivation takes on. det J_e by memoised Laplace expansion has n·2ⁿ⁻¹
+/// products: a planar 18R derives in 11 s and 0.8 GB, a 20R in 52 s and 3.5 GB (release build),
+/// and each two more joints quadruple both, so a 24R would exhaust a 24 GB machine after
+/// minutes; beyond 20 joints a derivation is refused up front instead. (Berkowitz's
+/// division-free determinant is polynomial in size but loses every digit in f64 from 13 joints
+/// on, so it is not a way around: kinsym evaluates det J_e from its expression.)
+pub const MAX_JOINTS: usize = 20;
 
 fn redundancy(model: &TaskModel) -> Result<usize, DerivationError> {
     let (dof, task_dim) = (model.dof(), model.task_dim());

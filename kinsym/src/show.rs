@@ -226,7 +226,7 @@ pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format
                     let value = match row.value {
                         Shown::Closed(e) => print::unicode(graph, e),
                         Shown::Large(size) => {
-                            format!("(expansion exceeds {DISPLAY_TERM_BUDGET} terms or prints as more than {DISPLAY_NODE_BUDGET} nodes; DAG of {size} nodes, see `kinsym emit`)")
+                            format!("(expansion exceeds {DISPLAY_TERM_BUDGET} terms or prints as more than {DISPLAY_NODE_BUDGET} nodes; DAG of {size} nodes: `kinsym eval` evaluates it, `kinsym emit` lowers it to code)")
                         }
                     };
                     s.push_str(&format!("  {} = {}\n", row.name, value));

@@ -106,13 +106,13 @@ const CIRCLE: &str = "circle:1.5,0,0.5";
 
 /// The rows whose files are fixed text.
 fn rows() -> Vec<Row> {
-    // A planar preset of 65 unit links, one past what a derivation handles.
+    // A planar preset of 21 unit links, one past what a derivation handles.
     let many: &'static str =
-        Box::leak(format!("planar:{}", vec!["1"; 65].join(",")).into_boxed_str());
+        Box::leak(format!("planar:{}", vec!["1"; 21].join(",")).into_boxed_str());
     let many_args: &'static [&'static str] =
         Box::leak(vec!["derive", "--robot", many, "--objective", "q2^2"].into_boxed_slice());
     vec![
-        row("65 joints", many_args, &[], "the robot has 65 joints; kinsym derives solvers for at most 64"),
+        row("21 joints", many_args, &[], "the robot has 21 joints; kinsym derives solvers for at most 20"),
         // Robot specs.
         row("empty spec", &["derive", "--robot", "empty.toml", "--objective", OBJ], &[("empty.toml", "")], "empty.toml:1:1: the spec is empty"),
         row("comment-only spec", &["derive", "--robot", "c.toml", "--objective", OBJ], &[("c.toml", "# nothing\n\n")], "the spec is empty"),

@@ -93,6 +93,16 @@ pub enum EmitError {
         /// The error.
         source: std::io::Error,
     },
+    /// The q̇ program would be too large to build or compile (r > 1 and many joints).
+    #[error("a solver for {dof} joints with redundancy {redundancy} needs about {products} products for q̇ by Cramer's rule on J_e (growing like n·2ⁿ); kinsym emits at most {MAX_CRAMER_PRODUCTS}: use the interpreted laws (kinsym eval, kinsym simulate) for this robot")]
+    TooLarge {
+        /// n.
+        dof: usize,
+        /// r.
+        redundancy: usize,
+        /// The estimate of [`cramer_products`].
+        products: u64,
+    },
     /// The generated tokens did not parse (a bug in the emitter).
     #[error("internal error: generated code does not parse: {0}")]
     Syntax(String),
@@ -120,6 +130,30 @@ pub struct Kernels {
 /// The symbols `xdot1 … xdotm` standing for the task velocity.
 fn xdot_symbols(graph: &mut Graph, m: usize) -> Vec<SymbolId> {
     (1..=m).map(|j| graph.symbol_id(&format!("xdot{j}"))).collect()
+}
+
+/// The most products [`Kernels::new`] builds for one q̇ candidate by Cramer's rule: a planar 15R
+/// (737,280) is below it (21 s, 2.4 GB, 20 MB of Rust), a planar 16R (1,572,864: 62 s, 5 GB,
+/// 44 MB) above; the cost quadruples every two joints.
+pub const MAX_CRAMER_PRODUCTS: u64 = 1 << 20;
+
+/// The products of q̇ by Cramer's rule for n joints and an m-dimensional task at r > 1: the
+/// table of J_e's minors (n·2ⁿ⁻¹ products) and one table per task row for the cofactors.
+/// (For r = 1 q̇ needs only n_J and ∂G: no tables.) Saturates for very large n.
+pub fn cramer_products(n: usize, m: usize) -> u64 {
+    let half_subsets = 1u64.checked_shl(n.saturating_sub(1) as u32).unwrap_or(u64::MAX);
+    half_subsets.saturating_mul(n as u64).saturating_mul(m as u64 + 1)
+}
+
+/// Refuses a solver whose q̇ by Cramer's rule would exceed [`MAX_CRAMER_PRODUCTS`] (r > 1 only:
+/// at r = 1 q̇ needs no table of minors), before any of it is built.
+pub fn check_size(dof: usize, task_dim: usize) -> Result<(), EmitError> {
+    let redundancy = dof.saturating_sub(task_dim);
+    let products = cramer_products(dof, task_dim);
+    if redundancy > 1 && products > MAX_CRAMER_PRODUCTS {
+        return Err(EmitError::TooLarge { dof, redundancy, products });
+    }
+    Ok(())
 }
 
 /// q̇ numerators by Cramer's rule: N_i = Σ_{j<m} ẋ_j·C_ji, where C_ji = (−1)^(i+j)·M_ji is the
@@ -314,6 +348,7 @@ impl Kernels {
     /// Lowers the quantities of a derivation.
     pub fn new(graph: &mut Graph, d: &Derivation) -> Result<Kernels, EmitError> {
         let (n, m) = (d.model.dof(), d.model.task_dim());
+        check_size(n, m)?;
         let q = Input { name: "q".into(), symbols: d.model.joints.clone() };
         let xd_syms = xdot_symbols(graph, m);
         let xd = Input { name: "xdot".into(), symbols: xd_syms.clone() };
