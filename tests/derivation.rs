@@ -226,3 +226,52 @@ fn every_preset_satisfies_the_identities_numerically() {
         assert_eq!(checked, 100, "{robot}: too many singular samples");
     }
 }
+
+/// The iiwa's first three axes meet at the shoulder, so under a position task the minor of J's
+/// first three columns vanishes identically and the partitioned-adjugate basis on them has rank
+/// one everywhere (and the flange's joint 7 moves no position: its cross product was zero).
+/// The derivation builds Z on columns 1, 2, 4 instead: Z then has full rank r = 4 at random
+/// configurations (its singular values, computed by nalgebra, not by kinsym), J·Z = 0, and the
+/// extended Jacobian is regular and solved. (Found by a 60-digit SymPy cross-check, where J_e was
+/// singular to 62 digits and kinsym had returned a q̇ made of rounding noise.)
+#[test]
+fn a_vanishing_leading_minor_moves_the_basis_to_other_columns() {
+    let mut g = Graph::new();
+    let (chain, _) = Chain::preset(&mut g, "iiwa7").unwrap();
+    let model = chain.model(&mut g, kinsym::kinematics::Task::Position).unwrap();
+    let first = {
+        let mut minors = kinsym::matrix::Minors::new(model.jacobian.clone());
+        minors.minor(&mut g, &[0, 1, 2])
+    };
+    let zero = g.int(0);
+    assert_eq!(simplify::simplify(&mut g, first).unwrap(), zero, "the minor of columns 1–3");
+    let d = Derivation::new(&mut g, model, Objective::parse("joint_centering").unwrap()).unwrap();
+    assert_eq!(d.basis_columns, vec![0, 1, 3]);
+    let ev = Evaluator::new(&g, &d, &[]).unwrap();
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let mut solved = 0;
+    for _ in 0..20 {
+        let q: Vec<f64> = (0..7).map(|_| rng.angle()).collect();
+        let xdot: Vec<f64> = (0..3).map(|_| rng.angle()).collect();
+        let e = ev.at(&q, &xdot).unwrap();
+        let z = &e.null_space;
+        assert_eq!(z.ncols(), 4);
+        let jz = &e.jacobian * z;
+        assert!(jz.norm() <= 1e-12 * e.jacobian.norm() * z.norm(), "J·Z = {jz}");
+        let s = z.clone().singular_values();
+        // Rank one before: σ₂/σ₁ at rounding level (5e-62 at 60 digits). Full rank now: all
+        // four singular values far from it at random configurations.
+        assert!(s.min() > 1e-6 * s.max(), "σ(Z) = {s}");
+        if let Ok(qdot) = &e.qdot["extended_jacobian"] {
+            let qdot = nalgebra::DVector::from_column_slice(qdot);
+            let r = &e.extended_jacobian * &qdot;
+            for i in 0..7 {
+                let target = if i < 3 { xdot[i] } else { 0.0 };
+                let tol = 1e-9 * e.extended_jacobian.norm() * qdot.norm().max(1.0);
+                assert!(close(r[i], target, tol), "row {i}: {} vs {target}", r[i]);
+            }
+            solved += 1;
+        }
+    }
+    assert!(solved >= 16, "only {solved} of 20 random configurations solved");
+}

@@ -9,8 +9,11 @@
 //! - r > 1: a null-space basis Z (n×r) whose column k is the generalised cross product of the
 //!   columns {1, …, m, m+k} of J scattered into those rows; this is the partitioned-adjugate
 //!   basis [−adj(J_a)·J_b ; det(J_a)·I_r] with J_a the first m columns, up to the sign (−1)^m,
-//!   and it loses rank where det J_a = 0 even if J does not. G = Zᵀ∇g (r constraints),
-//!   J_e = [J; ∂G/∂q] square.
+//!   and it loses rank where det J_a = 0 even if J does not. Where det J_a vanishes
+//!   identically (the first three axes of an arm meeting in a point, under a position task),
+//!   J_a is the first set of m columns in lexicographic order whose minor does not, and column
+//!   k of Z is the cross product of J_a's columns and the k-th of the others
+//!   ([`Derivation::basis_columns`]). G = Zᵀ∇g (r constraints), J_e = [J; ∂G/∂q] square.
 //! - §3's functional constraint: user relations h(q) = C as the extra rows
 //!   ([`Extension::functional`]).
 //!
@@ -167,6 +170,65 @@ const ZERO_TEST_RATIO: f64 = 1e-9;
 /// The term limit of the exact confirmation: beyond it the numerical verdict stands.
 const ZERO_TEST_TERMS: usize = 20_000;
 
+/// `roots` evaluated at [`ZERO_TEST_SAMPLES`] pseudo-random configurations and parameter
+/// values, angles and parameters alike in [0.3, 2.3) (away from 0 and from ±π); samples with a
+/// non-finite value are left out. Deterministic, so every verdict built on it is reproducible.
+fn zero_test_samples(graph: &Graph, roots: &[ExprId]) -> Vec<Vec<f64>> {
+    let tape = crate::eval::Tape::new(graph, roots);
+    // A fixed linear congruential sequence: reproducible pseudo-random values.
+    let mut state: u64 = 0x853c_49e6_748f_ea9b;
+    let mut next = move || {
+        state =
+            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut out = Vec::with_capacity(ZERO_TEST_SAMPLES);
+    for _ in 0..ZERO_TEST_SAMPLES {
+        let mut bindings = crate::eval::Bindings::new(graph);
+        for &sym in tape.symbols() {
+            if sym != crate::expr::SymbolId::PI {
+                bindings.set(sym, 0.3 + 2.0 * next());
+            }
+        }
+        let v = tape.eval(&bindings);
+        if v.iter().all(|x| x.is_finite()) {
+            out.push(v);
+        }
+    }
+    out
+}
+
+/// The m columns of J whose minor J_a the basis Z of r > 1 is built on: the first m, unless
+/// their minor vanishes identically (the first three axes of an arm meeting in one point, under
+/// a position task), then the first m columns in lexicographic order whose minor does not.
+/// `None` if every maximal minor vanishes identically: J has rank below m everywhere.
+///
+/// A minor is nonzero when at one sample it exceeds [`ZERO_TEST_RATIO`] times its Hadamard
+/// bound Π‖row of J on those columns‖ (evaluated numerically); the first m columns are declared
+/// zero only by the exact normal form when it is small enough, and by the samples otherwise.
+fn basis_columns(graph: &mut Graph, minors: &mut Minors, m: usize, n: usize) -> Option<Vec<usize>> {
+    // Numeric minors of J at the samples: nothing enters the graph unless the exact check runs.
+    let jacobian: Vec<ExprId> = minors.rows().iter().flatten().copied().collect();
+    let samples = zero_test_samples(graph, &jacobian);
+    let nonzero = |cols: &[usize]| {
+        samples.iter().any(|v| {
+            let sub = nalgebra::DMatrix::from_fn(m, m, |i, j| v[i * n + cols[j]]);
+            let bound: f64 = sub.row_iter().map(|row| row.norm()).product();
+            bound.is_normal() && sub.determinant().abs() > ZERO_TEST_RATIO * bound
+        })
+    };
+    let first: Vec<usize> = (0..m).collect();
+    if samples.is_empty() || nonzero(&first) {
+        return Some(first);
+    }
+    let d = minors.minor(graph, &first);
+    let zero = graph.int(0);
+    if crate::simplify::simplify_with_limit(graph, d, ZERO_TEST_TERMS).is_ok_and(|s| s != zero) {
+        return Some(first);
+    }
+    objective::subsets(n, m).into_iter().find(|cols| nonzero(cols))
+}
+
 /// The index of a component Gₖ = ∇g·zₖ that vanishes identically, if one does.
 ///
 /// Exact zeros are recognised structurally. Otherwise Gₖ is evaluated at a few pseudo-random
@@ -189,34 +251,15 @@ fn vanishing_constraint(
     let mut roots: Vec<ExprId> = constraint.to_vec();
     roots.extend(grad_g);
     roots.extend(columns.iter().flatten());
-    let tape = crate::eval::Tape::new(graph, &roots);
     let (r, n) = (constraint.len(), grad_g.len());
-    // A fixed linear congruential sequence: reproducible pseudo-random values.
-    let mut state: u64 = 0x853c_49e6_748f_ea9b;
-    let mut next = move || {
-        state =
-            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
     let mut small = vec![true; r];
     // Whether a sample had |∇g|·|zₖ| large enough to compare against (not zero, not
     // subnormal): powers such as cos(q3)^4096 underflow at most configurations, and a sample
     // where everything is zero proves nothing.
     let mut informative = vec![false; r];
-    let mut sampled = false;
-    for _ in 0..ZERO_TEST_SAMPLES {
-        let mut bindings = crate::eval::Bindings::new(graph);
-        for &sym in tape.symbols() {
-            if sym != crate::expr::SymbolId::PI {
-                // Angles and parameters alike in [0.3, 2.3): away from 0 and from ±π.
-                bindings.set(sym, 0.3 + 2.0 * next());
-            }
-        }
-        let v = tape.eval(&bindings);
-        if !v.iter().all(|x| x.is_finite()) {
-            continue;
-        }
-        sampled = true;
+    let samples = zero_test_samples(graph, &roots);
+    let sampled = !samples.is_empty();
+    for v in samples {
         let grad_norm = v[r..r + n].iter().map(|x| x * x).sum::<f64>().sqrt();
         for (k, is_small) in small.iter_mut().enumerate() {
             let z = &v[r + n + k * n..r + n + (k + 1) * n];
@@ -258,6 +301,9 @@ pub struct Derivation {
     pub grad_g: Vec<ExprId>,
     /// n_J (r = 1) or Z (r > 1).
     pub null_space: NullSpace,
+    /// The m columns of J (0-based) that Z is built on for r > 1, the first m unless their
+    /// minor vanishes identically; all n for r = 1 (n_J is the cross product of every column).
+    pub basis_columns: Vec<usize>,
     /// det JJᵀ by Cauchy–Binet (Σ of squared maximal minors): zero at kinematic singularities.
     pub det_jjt: ExprId,
     /// G, ∂G/∂q, J_e and det J_e.
@@ -280,13 +326,19 @@ impl Derivation {
         if grad_g.iter().all(|&d| d == zero) {
             return Err(DerivationError::ConstantObjective(objective.source().to_owned()));
         }
-        let null_space = if r == 1 {
+        let (null_space, basis) = if r == 1 {
             let all: Vec<usize> = (0..n).collect();
-            NullSpace::Vector(minors.cross(graph, &all))
+            (NullSpace::Vector(minors.cross(graph, &all)), all)
         } else {
-            let columns = (0..r)
-                .map(|k| {
-                    let cols: Vec<usize> = (0..m).chain(std::iter::once(m + k)).collect();
+            let basis = basis_columns(graph, &mut minors, m, n)
+                .ok_or(DerivationError::RankDeficientTask { task_dim: m })?;
+            let others: Vec<usize> = (0..n).filter(|c| !basis.contains(c)).collect();
+            let columns = others
+                .iter()
+                .map(|&other| {
+                    let mut cols = basis.clone();
+                    cols.push(other);
+                    cols.sort_unstable();
                     let cross = minors.cross(graph, &cols);
                     let mut column = vec![zero; n];
                     for (&c, &v) in cols.iter().zip(&cross) {
@@ -295,7 +347,7 @@ impl Derivation {
                     column
                 })
                 .collect();
-            NullSpace::Basis(columns)
+            (NullSpace::Basis(columns), basis)
         };
         // G = Zᵀ∇g: one constraint per null-space column (§4, generalised to r > 1).
         let constraint: Vec<ExprId> =
@@ -319,7 +371,17 @@ impl Derivation {
         }
         let det_jjt = objective::manipulability2(graph, &model, &mut minors, false);
         let extension = Extension::new(graph, &model, constraint);
-        Ok(Derivation { model, objective, g, g_display, grad_g, null_space, det_jjt, extension })
+        Ok(Derivation {
+            model,
+            objective,
+            g,
+            g_display,
+            grad_g,
+            null_space,
+            basis_columns: basis,
+            det_jjt,
+            extension,
+        })
     }
 
     /// det JJᵀ with each maximal minor in display form (|n_J|² as a sum of squares for r = 1),

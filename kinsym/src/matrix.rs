@@ -27,6 +27,11 @@ impl Minors {
         Minors { rows, memo: FxHashMap::default() }
     }
 
+    /// The matrix, as rows.
+    pub fn rows(&self) -> &[Vec<ExprId>] {
+        &self.rows
+    }
+
     /// The number of columns.
     pub fn cols(&self) -> usize {
         self.rows.first().map_or(0, Vec::len)

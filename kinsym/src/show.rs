@@ -65,7 +65,7 @@ fn tree_size(graph: &Graph, e: ExprId, cap: usize) -> usize {
 
 /// A section: a heading (with the paper reference) and its rows.
 struct Section {
-    title: &'static str,
+    title: std::borrow::Cow<'static, str>,
     rows: Vec<Row>,
 }
 
@@ -92,7 +92,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
                 row(graph, format!("f{}", subscript(i + 1)), format!("f_{{{}}}", i + 1), e)
             })
             .collect();
-        out.push(Section { title: "forward kinematics x = f(q)", rows });
+        out.push(Section { title: "forward kinematics x = f(q)".into(), rows });
     }
     let mut rows = Vec::new();
     for (i, jrow) in model.jacobian.iter().enumerate() {
@@ -105,7 +105,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
             ));
         }
     }
-    out.push(Section { title: "task Jacobian J (m×n)", rows });
+    out.push(Section { title: "task Jacobian J (m×n)".into(), rows });
     match &d.null_space {
         NullSpace::Vector(v) => {
             let rows = v
@@ -116,7 +116,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
                 })
                 .collect();
             out.push(Section {
-                title: "null-space vector n_J = J₁ ∧ … ∧ J_m, component i = (−1)^(i+1) det(J without column i) (§4)",
+                title: "null-space vector n_J = J₁ ∧ … ∧ J_m, component i = (−1)^(i+1) det(J without column i) (§4)".into(),
                 rows,
             });
         }
@@ -132,14 +132,23 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
                     ));
                 }
             }
-            out.push(Section {
-                title: "null-space basis Z (n×r): column k = cross product of the columns 1…m, m+k of J",
-                rows,
-            });
+            let (m, n) = (d.model.task_dim(), d.model.dof());
+            let title = if d.basis_columns.iter().copied().eq(0..m) {
+                "null-space basis Z (n×r): column k = cross product of the columns 1…m, m+k of J"
+                    .to_owned()
+            } else {
+                let one_based = |cs: &mut dyn Iterator<Item = usize>| {
+                    cs.map(|c| (c + 1).to_string()).collect::<Vec<_>>().join(", ")
+                };
+                let basis = one_based(&mut d.basis_columns.iter().copied());
+                let others = one_based(&mut (0..n).filter(|c| !d.basis_columns.contains(c)));
+                format!("null-space basis Z (n×r): column k = cross product of the columns {basis} of J and the k-th of {others} (the minor of columns 1…{m} vanishes identically)")
+            };
+            out.push(Section { title: title.into(), rows });
         }
     }
     let g_row = Row { name: "g".into(), latex_name: "g".into(), value: Shown::Closed(d.g_display) };
-    out.push(Section { title: "objective g", rows: vec![g_row] });
+    out.push(Section { title: "objective g".into(), rows: vec![g_row] });
     let rows = d
         .grad_g
         .iter()
@@ -153,7 +162,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
             )
         })
         .collect();
-    out.push(Section { title: "gradient ∇g", rows });
+    out.push(Section { title: "gradient ∇g".into(), rows });
     let r = d.extension.constraint.len();
     let name = |k: usize| if r == 1 { "G".to_string() } else { format!("G{}", subscript(k + 1)) };
     let latex = |k: usize| if r == 1 { "G".to_string() } else { format!("G_{{{}}}", k + 1) };
@@ -165,7 +174,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
         .map(|(k, &e)| row(graph, name(k), latex(k), e))
         .collect();
     out.push(Section {
-        title: "constraint G = ∇g · n_J (Prop. 4.1; not halved), G = Zᵀ∇g for r > 1",
+        title: "constraint G = ∇g · n_J (Prop. 4.1; not halved), G = Zᵀ∇g for r > 1".into(),
         rows,
     });
     let mut rows = Vec::new();
@@ -180,7 +189,7 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
         }
     }
     out.push(Section {
-        title: "∂G/∂q: the last rows of the extended Jacobian J_e = [J; ∂G/∂q] (4.3)",
+        title: "∂G/∂q: the last rows of the extended Jacobian J_e = [J; ∂G/∂q] (4.3)".into(),
         rows,
     });
     let det_title = if r == 1 {
@@ -189,14 +198,14 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
         "det J_e: zero at algorithmic and kinematic singularities"
     };
     let det_row = row(graph, "det J_e".into(), "\\det J_e".into(), d.extension.det);
-    out.push(Section { title: det_title, rows: vec![det_row] });
+    out.push(Section { title: det_title.into(), rows: vec![det_row] });
     let jjt_row = Row {
         name: "det JJᵀ".into(),
         latex_name: "\\det JJ^T".into(),
         value: Shown::Closed(d.det_jjt_display(graph)),
     };
     out.push(Section {
-        title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities",
+        title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities".into(),
         rows: vec![jjt_row],
     });
     out
