@@ -37,18 +37,38 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
     let lu = je.clone().full_piv_lu();
     let det = lu.determinant();
+    // Kinematic when J (the first m rows) has lost rank, algorithmic otherwise (Prop. 4.2).
+    let singular = || match kinematic_singularity(&je.rows(0, xdot.len()).into_owned()) {
+        Some(sigma_min) => SolveError::Kinematic { sigma_min },
+        None => SolveError::Algorithmic { det },
+    };
     // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
     // their own units and scales, and a well-conditioned J_e with rows of very different
     // sizes is not singular.
     if super::hadamard_ratio(det, je) <= SINGULAR_RELATIVE {
-        return Err(SolveError::Algorithmic { det });
+        return Err(singular());
     }
-    let qdot = lu.solve(&rhs).ok_or(SolveError::Algorithmic { det })?;
+    let qdot = lu.solve(&rhs).ok_or_else(singular)?;
     if qdot.iter().all(|x| x.is_finite()) {
         Ok(qdot)
     } else {
         Err(SolveError::NonFiniteResult("q̇"))
     }
+}
+
+/// σ_min of J if J is rank deficient by the kinematic test of [`pseudo_inverse`]
+/// (σ_min ≤ 3·10⁻⁷ ‖J‖_F, after an exact power-of-two scaling), `None` if J has full rank.
+/// An empty or zero J is rank deficient, with σ_min = 0.
+fn kinematic_singularity(j: &DMatrix<f64>) -> Option<f64> {
+    let amax = if j.is_empty() { 0.0 } else { j.amax() };
+    if amax == 0.0 {
+        return Some(0.0);
+    }
+    // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
+    let scale = 2f64.powi(amax.log2().floor() as i32);
+    let scaled = j / scale;
+    let sigma_min = scaled.singular_values().min();
+    (sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm()).then_some(sigma_min * scale)
 }
 
 /// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n). J is first
@@ -63,19 +83,14 @@ pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
         )));
     }
     check_finite(j, "J")?;
-    let amax = j.amax();
-    if amax == 0.0 {
-        return Err(SolveError::Kinematic { sigma_min: 0.0 });
+    if let Some(sigma_min) = kinematic_singularity(j) {
+        return Err(SolveError::Kinematic { sigma_min });
     }
-    // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
-    let scale = 2f64.powi(amax.log2().floor() as i32);
+    // The same exact scaling as the test's (J ≠ 0 here).
+    let scale = 2f64.powi(j.amax().log2().floor() as i32);
     let scaled = j / scale;
-    let sigma_min = scaled.singular_values().min();
-    if sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm() {
-        return Err(SolveError::Kinematic { sigma_min: sigma_min * scale });
-    }
     let jjt = &scaled * scaled.transpose();
-    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: sigma_min * scale })?;
+    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: 0.0 })?;
     let pinv = scaled.transpose() * inv / scale;
     if pinv.iter().all(|x| x.is_finite()) {
         Ok(pinv)
@@ -122,10 +137,26 @@ pub fn generalized_inverse_qdot(
     // and columns, whatever their units.
     let bound: f64 = dg.row_iter().map(|r| r.norm()).product::<f64>()
         * z.column_iter().map(|c| c.norm()).product::<f64>();
+    // The error names det J_e = det [J; ∂G] (Prop. 4.2), not det(∂G·Z), which has other
+    // units and scale.
+    let singular = || {
+        if j.nrows() + dg.nrows() != j.ncols() {
+            // Z is not a full basis: no square J_e to speak of.
+            return SolveError::Algorithmic { det };
+        }
+        let je = DMatrix::from_fn(j.ncols(), j.ncols(), |i, c| {
+            if i < j.nrows() {
+                j[(i, c)]
+            } else {
+                dg[(i - j.nrows(), c)]
+            }
+        });
+        SolveError::Algorithmic { det: je.determinant() }
+    };
     if det.abs() <= SINGULAR_RELATIVE * bound {
-        return Err(SolveError::Algorithmic { det });
+        return Err(singular());
     }
-    let inv = dgz.try_inverse().ok_or(SolveError::Algorithmic { det })?;
+    let inv = dgz.try_inverse().ok_or_else(singular)?;
     let v = inv * (dg * &y);
     let qdot = y - z * v;
     if qdot.iter().all(|x| x.is_finite()) {
@@ -137,6 +168,34 @@ pub fn generalized_inverse_qdot(
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::{DMatrix, DVector};
+
+    use super::SolveError;
+
+    /// A singular J_e is kinematic when J itself has lost rank and algorithmic when only the
+    /// constraint row has fallen into J's row space; the generalised-inverse law reports
+    /// det J_e itself (by hand: det [[1,0,0],[0,1,0],[1,1,ε]] = ε), not det(∂G·Z).
+    #[test]
+    fn singularities_are_told_apart_and_name_det_je() {
+        let rank_one =
+            DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 1.0, 0.0, 0.0]);
+        let e = super::extended_jacobian_qdot(&rank_one, &[1.0, 0.0]).unwrap_err();
+        assert!(matches!(e, SolveError::Kinematic { .. }), "{e}");
+        let dependent =
+            DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]);
+        let e = super::extended_jacobian_qdot(&dependent, &[1.0, 0.0]).unwrap_err();
+        assert!(matches!(e, SolveError::Algorithmic { det } if det == 0.0), "{e}");
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        let z = DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1e-3]);
+        let dg = DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 1e-14]);
+        let e = super::generalized_inverse_qdot(&j, &z, &dg, &[1.0, 0.0]).unwrap_err();
+        assert!(matches!(e, SolveError::Algorithmic { det } if (det - 1e-14).abs() < 1e-28), "{e}");
+        // A regular J_e solves: J_e q̇ = [ẋ; 0].
+        let regular = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let q = super::extended_jacobian_qdot(&regular, &[1.0, 2.0]).unwrap();
+        assert_eq!(q, DVector::from_column_slice(&[1.0, 2.0, 0.0]));
+    }
+
     #[test]
     fn pseudo_inverse_is_scale_free_and_checks_its_shape() {
         use nalgebra::DMatrix;
