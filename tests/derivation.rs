@@ -274,4 +274,21 @@ fn a_vanishing_leading_minor_moves_the_basis_to_other_columns() {
         }
     }
     assert!(solved >= 16, "only {solved} of 20 random configurations solved");
+    // The finite-difference law builds its Z on the same columns: the same G, so the same q̇
+    // up to its differencing error (~1e-7 relative, amplified by cond(J_e), here below 1e3).
+    let laws = kinsym::solve::Laws::new(&g, &d, &[]).unwrap();
+    let settings = kinsym::solve::LawSettings::default();
+    let symbolic = laws.build(kinsym::solve::Law::ExtendedJacobian, &settings).unwrap();
+    let numeric = laws.build(kinsym::solve::Law::ExtendedJacobianNumeric, &settings).unwrap();
+    let mut agreed = 0;
+    for _ in 0..10 {
+        let q = nalgebra::DVector::from_fn(7, |_, _| rng.angle());
+        let xdot = nalgebra::DVector::from_fn(3, |_, _| rng.angle());
+        let (Ok(a), Ok(b)) = (symbolic.qdot(&q, &xdot), numeric.qdot(&q, &xdot)) else {
+            continue;
+        };
+        assert!((&a - &b).norm() <= 1e-3 * a.norm().max(1.0), "{a} vs {b}");
+        agreed += 1;
+    }
+    assert!(agreed >= 8, "the laws agreed at only {agreed} of 10 configurations");
 }

@@ -118,6 +118,7 @@ pub struct Laws {
     grad_g: TapeFunction,
     relations: Relations,
     sense: Sense,
+    basis_columns: Vec<usize>,
 }
 
 impl Laws {
@@ -139,6 +140,7 @@ impl Laws {
             grad_g: TapeFunction::new(graph, joints, &derivation.grad_g, params)?,
             relations: Relations::Linear(lock),
             sense: derivation.objective.sense(),
+            basis_columns: derivation.basis_columns.clone(),
         })
     }
 
@@ -225,7 +227,8 @@ impl Laws {
             Law::ExtendedJacobianNumeric => Box::new(
                 ExtendedJacobianNumeric::new(kin(), value)?
                     .with_stencil(settings.stencil)
-                    .with_singular_ratio(ratio),
+                    .with_singular_ratio(ratio)
+                    .with_basis_columns(&self.basis_columns),
             ),
         })
     }

@@ -68,6 +68,7 @@ pub struct ExtendedJacobianNumeric<T, G> {
     objective: G,
     stencil: Stencil,
     ratio: f64,
+    basis: Option<Vec<usize>>,
 }
 
 impl<T, G> ExtendedJacobianNumeric<T, G>
@@ -91,7 +92,22 @@ where
             objective,
             stencil: Stencil::default(),
             ratio: DEFAULT_SINGULAR_RATIO,
+            basis: None,
         })
+    }
+
+    /// Builds Z (r > 1) on these m columns of J (0-based) instead of the first m: the
+    /// derivation's [`crate::derivation::Derivation::basis_columns`], so that both laws have the
+    /// same constraint G. Ignored unless it names m distinct columns.
+    #[must_use]
+    pub fn with_basis_columns(mut self, columns: &[usize]) -> Self {
+        let (n, m) = (self.n(), self.m());
+        let mut distinct = columns.to_vec();
+        distinct.sort_unstable();
+        distinct.dedup();
+        let valid = distinct.len() == m && distinct.iter().all(|&c| c < n);
+        self.basis = valid.then_some(distinct);
+        self
     }
 
     /// Chooses the outer difference stencil.
@@ -127,7 +143,7 @@ where
         let j = self.task.jacobian(q)?;
         let grad = self.objective.gradient(q);
         check_finite(&grad, "∇g")?;
-        let z = null_basis(&j);
+        let z = null_basis(&j, self.basis.as_deref());
         let mut g = grad.clone();
         g.fill(0.0);
         for k in 0..self.n() - self.m() {

@@ -122,12 +122,17 @@ where
 }
 
 /// A basis of the null space of an m×n matrix `j` (m < n), in the first r = n − m columns of
-/// an n×n matrix: column k is the generalised cross product of the columns {1, …, m, m+k} of
-/// J scattered into those rows, entry at position p (0-based) being (−1)^p·det(J on those
-/// columns without the p-th). For r = 1 this is n_J of §4, component i being
-/// (−1)^(i+1)·det(J without column i) as in [`crate::derivation`]; for r > 1 it is the
-/// partitioned-adjugate basis, which loses rank where the first m columns do.
-pub(crate) fn null_basis<N: Dim, M: Dim>(j: &OMatrix<f64, M, N>) -> OMatrix<f64, N, N>
+/// an n×n matrix: column k is the generalised cross product of the `basis` columns of J
+/// (`None`: the first m) and the k-th of the others, scattered into those rows, entry at
+/// position p (0-based, in increasing column order) being (−1)^p·det(J on those columns
+/// without the p-th). For r = 1 this is n_J of §4, component i being (−1)^(i+1)·det(J without
+/// column i) as in [`crate::derivation`]; for r > 1 it is the partitioned-adjugate basis of
+/// [`crate::derivation::Derivation::basis_columns`], which loses rank where the minor of the
+/// basis columns vanishes.
+pub(crate) fn null_basis<N: Dim, M: Dim>(
+    j: &OMatrix<f64, M, N>,
+    basis: Option<&[usize]>,
+) -> OMatrix<f64, N, N>
 where
     DefaultAllocator: Allocator<M, N> + Allocator<N, N> + Allocator<M, M>,
 {
@@ -135,9 +140,15 @@ where
     let (m, n) = (m_dim.value(), n_dim.value());
     let mut z = OMatrix::<f64, N, N>::zeros_generic(n_dim, n_dim);
     let mut sub = OMatrix::<f64, M, M>::zeros_generic(m_dim, m_dim);
-    for k in 0..n.saturating_sub(m) {
-        // The columns {0, …, m−1, m+k}, in increasing order.
-        let col = |p: usize| if p < m { p } else { m + k };
+    let first: Vec<usize> = (0..m).collect();
+    let basis = basis.filter(|b| b.len() == m && b.iter().all(|&c| c < n)).unwrap_or(&first);
+    let others: Vec<usize> = (0..n).filter(|c| !basis.contains(c)).collect();
+    for (k, &other) in others.iter().enumerate().take(n.saturating_sub(m)) {
+        // The basis columns and this other one, in increasing order.
+        let mut cols = basis.to_vec();
+        cols.push(other);
+        cols.sort_unstable();
+        let col = |p: usize| cols[p];
         for omit in 0..=m {
             for (c, p) in (0..=m).filter(|&p| p != omit).enumerate() {
                 sub.set_column(c, &j.column(col(p)));
@@ -194,16 +205,23 @@ mod tests {
     fn null_basis_spans_the_kernel() {
         // r = 1: the cross product of the two rows, with §4's signs.
         let j = SMatrix::<f64, 2, 3>::new(1.0, 0.5, -0.3, 0.2, 1.1, 0.7);
-        let z = null_basis(&j);
+        let z = null_basis(&j, None);
         let cross = Vector3::new(1.0, 0.5, -0.3).cross(&Vector3::new(0.2, 1.1, 0.7));
         assert!((z.column(0) - cross).norm() < 1e-14);
         assert!(z.columns(1, 2).iter().all(|&v| v == 0.0));
         // r = 2: both columns are in the kernel and independent.
         let j = SMatrix::<f64, 2, 4>::new(1.0, 0.5, -0.3, 2.0, 0.2, 1.1, 0.7, -1.0);
-        let z = null_basis(&j);
+        let z = null_basis(&j, None);
         let basis = z.columns(0, 2).into_owned();
         assert!((j * &basis).norm() < 1e-14);
         assert!((basis.transpose() * &basis).determinant() > 1e-3);
+        // On other columns: J's first two columns parallel, so columns 1 and 3 carry the basis.
+        let j = SMatrix::<f64, 2, 4>::new(1.0, 2.0, -0.3, 2.0, 0.5, 1.0, 0.7, -1.0);
+        let first = null_basis(&j, None).columns(0, 2).into_owned();
+        assert!((first.transpose() * &first).determinant().abs() < 1e-12, "rank one on 1, 2");
+        let z = null_basis(&j, Some(&[0, 2])).columns(0, 2).into_owned();
+        assert!((j * &z).norm() < 1e-14);
+        assert!((z.transpose() * &z).determinant() > 1e-3);
     }
 
     #[test]

@@ -68,7 +68,7 @@ impl Start {
         let n = a.nrows();
         let j = a.rows(0, m).into_owned();
         let curvature = (n == m + 1).then(|| {
-            let n_j = crate::solve::null_basis(&j).column(0).into_owned();
+            let n_j = crate::solve::null_basis(&j, None).column(0).into_owned();
             a.row(m).transpose().dot(&n_j) / n_j.norm_squared()
         });
         Start { q, iterations, residual, sigma_min: crate::solve::sigma_min(&j), det_je, curvature }
