@@ -624,6 +624,23 @@ QUANTITIES = ["f", "J", "nJ/Z", "g", "grad_g", "G", "dG", "Je", "det_Je", "det_J
               "qdot_ext", "qdot_gi"]
 
 
+def adjugate_basis(J, m, n):
+    """(−1)^m [−adj(J_a)·J_b ; det(J_a)·I_r] with J_a the first m columns of J."""
+    Ja = mpmath.matrix([row[:m] for row in J])
+    Jb = mpmath.matrix([row[m:] for row in J])
+    d = mpmath.det(Ja)
+    # adj(J_a) by cofactors (not det·inverse, which is meaningless where det J_a ≈ 0).
+    adj = mpmath.matrix(m, m)
+    for i in range(m):
+        for j in range(m):
+            minor = [[Ja[a, b] for b in range(m) if b != i] for a in range(m) if a != j]
+            adj[i, j] = (-1) ** (i + j) * (mpmath.det(mpmath.matrix(minor)) if minor else 1)
+    top = -adj * Jb
+    sign = -1 if m % 2 else 1
+    return [[sign * top[i, k] for k in range(n - m)] for i in range(m)] + \
+           [[sign * d * (1 if i == k else 0) for k in range(n - m)] for i in range(n - m)]
+
+
 def compare(ks, ref, r):
     """Per-quantity relative errors of kinsym's JSON `ks` against `ref`."""
     errs = {}
@@ -641,29 +658,8 @@ def compare(ks, ref, r):
         # derivation.rs: Z = (−1)^m [−adj(J_a)·J_b ; det(J_a)·I_r], J_a the first m columns
         # (when Z is built on other columns the signs interleave and this form does not apply).
         m, n = len(ref["J"]), len(ref["J"][0])
-        if ref.get("basis", list(range(m))) != list(range(m)):
-            errs["G"] = rel_err(ks["G"], ref["G"])
-            errs["dG"] = rel_err(ks["dG"], ref["dG"])
-            for k in ("g", "grad_g", "Je", "det_Je", "det_JJt"):
-                errs[k] = rel_err(ks[k], ref[k])
-            for key, law in (("qdot_ext", "extended_jacobian"), ("qdot_gi", "generalized_inverse")):
-                got = ks["qdot"].get(law)
-                errs[key] = None if ref.get("qdot") is None or got is None else rel_err(got, ref["qdot"])
-            return errs
-        Ja = mpmath.matrix([row[:m] for row in ref["J"]])
-        Jb = mpmath.matrix([row[m:] for row in ref["J"]])
-        d = mpmath.det(Ja)
-        # adj(J_a) by cofactors (not det·inverse, which is meaningless where det J_a ≈ 0).
-        adj = mpmath.matrix(m, m)
-        for i in range(m):
-            for j in range(m):
-                minor = [[Ja[a, b] for b in range(m) if b != i] for a in range(m) if a != j]
-                adj[i, j] = (-1) ** (i + j) * (mpmath.det(mpmath.matrix(minor)) if minor else 1)
-        top = -adj * Jb
-        sign = -1 if m % 2 else 1
-        doc = [[sign * top[i, k] for k in range(n - m)] for i in range(m)] + \
-              [[sign * d * (1 if i == k else 0) for k in range(n - m)] for i in range(n - m)]
-        errs["Z=adj (doc)"] = rel_err(ks["Z"], doc)
+        if ref.get("basis", list(range(m))) == list(range(m)):
+            errs["Z=adj (doc)"] = rel_err(ks["Z"], adjugate_basis(ref["J"], m, n))
         errs["G"] = rel_err(ks["G"], ref["G"])
         errs["dG"] = rel_err(ks["dG"], ref["dG"])
     for k in ("g", "grad_g", "Je", "det_Je", "det_JJt"):
