@@ -292,3 +292,59 @@ fn a_vanishing_leading_minor_moves_the_basis_to_other_columns() {
     }
     assert!(agreed >= 8, "the laws agreed at only {agreed} of 10 configurations");
 }
+
+/// Long arms: the constraint rows of a planar 12R's J_e are far from orthogonal, so its
+/// Hadamard ratio falls below the 1e-10 threshold at well-conditioned configurations (1e-26 at
+/// condition 1.4e3), where the laws used to report an algorithmic singularity. Wherever J_e
+/// with unit rows is well conditioned (σ by nalgebra, independently of the laws), the symbolic
+/// law now solves J_e q̇ = [ẋ; 0], and the sample does reach configurations of tiny Hadamard
+/// ratio, so the test exercises the condition-number stage.
+#[test]
+fn long_arms_are_not_singular_where_their_extended_jacobian_is_well_conditioned() {
+    let mut g = Graph::new();
+    let (chain, task) = Chain::preset(&mut g, &format!("planar:{}", ["1"; 12].join(","))).unwrap();
+    let model = chain.model(&mut g, task).unwrap();
+    let d = Derivation::new(&mut g, model, Objective::parse("sin(q2)^2").unwrap()).unwrap();
+    let ev = Evaluator::new(&g, &d, &[]).unwrap();
+    let laws = kinsym::solve::Laws::new(&g, &d, &[]).unwrap();
+    let settings = kinsym::solve::LawSettings::default();
+    let symbolic = laws.build(kinsym::solve::Law::ExtendedJacobian, &settings).unwrap();
+    let mut rng = Rng(0x6a09_e667_f3bc_c908);
+    let (mut well, mut tiny_ratio) = (0, 0);
+    for _ in 0..30 {
+        let q: Vec<f64> = (0..12).map(|_| rng.angle() * 2.0 / 3.0).collect();
+        let xdot = [0.3, -0.2];
+        let e = ev.at(&q, &xdot).unwrap();
+        let je = &e.extended_jacobian;
+        let mut unit = je.clone();
+        for mut row in unit.row_iter_mut() {
+            let norm = row.norm();
+            row /= norm;
+        }
+        let s = unit.singular_values();
+        if s.min() / s.max() < 1e-6 {
+            continue;
+        }
+        well += 1;
+        if kinsym::solve::hadamard_ratio(je.determinant(), je) < 1e-10 {
+            tiny_ratio += 1;
+        }
+        let qdot = e.qdot["extended_jacobian"].as_ref().expect("a well-conditioned J_e is solved");
+        let qdot = nalgebra::DVector::from_column_slice(qdot);
+        let r = je * &qdot;
+        for i in 0..12 {
+            let target = if i < 2 { xdot[i] } else { 0.0 };
+            assert!(close(r[i], target, 1e-9 * je.norm() * qdot.norm().max(1.0)), "row {i}");
+        }
+        // The trajectory engine's law on the derivation's tape: the same test, the same q̇.
+        let law = symbolic
+            .qdot(
+                &nalgebra::DVector::from_column_slice(&q),
+                &nalgebra::DVector::from_column_slice(&xdot),
+            )
+            .expect("the symbolic law solves it too");
+        assert!((&law - &qdot).norm() <= 1e-9 * qdot.norm().max(1.0), "{law} vs {qdot}");
+    }
+    assert!(well >= 20, "only {well} of 30 configurations well conditioned");
+    assert!(tiny_ratio >= 1, "no configuration with a Hadamard ratio below 1e-10");
+}

@@ -45,7 +45,7 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
     // their own units and scales, and a well-conditioned J_e with rows of very different
     // sizes is not singular.
-    if super::hadamard_ratio(det, je) <= SINGULAR_RELATIVE {
+    if super::linalg::is_singular(det, je, SINGULAR_RELATIVE) {
         return Err(singular());
     }
     let qdot = lu.solve(&rhs).ok_or_else(singular)?;

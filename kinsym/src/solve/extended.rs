@@ -18,7 +18,9 @@
 
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 
-use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place, null_basis, singular_range};
+use super::linalg::{
+    det_in_place, hadamard_ratio, is_singular, lu_solve_in_place, null_basis, singular_range,
+};
 use super::pinv::{check_inputs, finite_qdot};
 use super::task::fd_step;
 use super::{
@@ -211,7 +213,7 @@ where
         }
         let je_copy = je.clone();
         let det = lu_solve_in_place(&mut je, &mut rhs);
-        if hadamard_ratio(det, &je_copy) <= self.ratio {
+        if is_singular(det, &je_copy, self.ratio) {
             return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
         }
         finite_qdot(rhs)

@@ -10,7 +10,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector};
 
 use super::extended::classify;
-use super::linalg::{det_in_place, hadamard_ratio, lu_solve_in_place};
+use super::linalg::{det_in_place, hadamard_ratio, is_singular, lu_solve_in_place};
 use super::pinv::{check_inputs, finite_qdot};
 use super::task::{fd_step, FD_STEP};
 use super::{
@@ -194,7 +194,7 @@ where
             rhs[m + k] = b;
         }
         let det = lu_solve_in_place(&mut je, &mut rhs);
-        if hadamard_ratio(det, &je_copy) <= self.ratio {
+        if is_singular(det, &je_copy, self.ratio) {
             return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
         }
         finite_qdot(rhs)

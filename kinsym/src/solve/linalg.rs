@@ -121,6 +121,38 @@ where
     ratio
 }
 
+/// Whether a square matrix with determinant `det` counts as singular at `ratio`. Above `ratio`
+/// its [`hadamard_ratio`] says regular at no extra cost (the common case). Below, the rows may
+/// only be far from orthogonal, as the constraint rows of long arms are (a planar 12R's J_e of
+/// condition 1.4e3 has a Hadamard ratio near 1e-26), so the reciprocal condition number
+/// σ_min/σ_max of the matrix with its rows scaled to unit length decides: singular when it too
+/// is at most `ratio`. A non-finite determinant or a zero row is singular.
+pub fn is_singular<R: Dim, C: Dim>(det: f64, a: &OMatrix<f64, R, C>, ratio: f64) -> bool
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    if !det.is_finite() {
+        return true;
+    }
+    if hadamard_ratio(det, a) > ratio {
+        return false;
+    }
+    let (rows, cols) = a.shape();
+    let mut scaled = DMatrix::zeros(rows, cols);
+    for (i, row) in a.row_iter().enumerate() {
+        let norm = row.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return true;
+        }
+        for (j, &x) in row.iter().enumerate() {
+            scaled[(i, j)] = x / norm;
+        }
+    }
+    let s = scaled.singular_values();
+    let (lo, hi) = (s.min(), s.max());
+    !(hi > 0.0 && lo / hi > ratio)
+}
+
 /// A basis of the null space of an m×n matrix `j` (m < n), in the first r = n − m columns of
 /// an n×n matrix: column k is the generalised cross product of the `basis` columns of J
 /// (`None`: the first m) and the k-th of the others, scattered into those rows, entry at
@@ -185,7 +217,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Matrix3, SMatrix, Vector3};
+    use nalgebra::{Matrix2, Matrix3, SMatrix, Vector3};
 
     #[test]
     fn lu_solves_and_gives_the_determinant() {
@@ -222,6 +254,27 @@ mod tests {
         let z = null_basis(&j, Some(&[0, 2])).columns(0, 2).into_owned();
         assert!((j * &z).norm() < 1e-14);
         assert!((z.transpose() * &z).determinant() > 1e-3);
+    }
+
+    #[test]
+    fn well_conditioned_rows_far_from_orthogonal_are_not_singular() {
+        // Row k = (1, …, 1, 0, …) with k ones: lower triangular with unit diagonal, so det = 1
+        // by hand; the Hadamard ratio is 1/√(30!) ≈ 2e-16, but the inverse is the bidiagonal
+        // (1, −1), so the matrix is well conditioned (nalgebra's σ, independently).
+        let n = 30;
+        let a = DMatrix::from_fn(n, n, |i, j| if j <= i { 1.0 } else { 0.0 });
+        assert!(hadamard_ratio(1.0, &a) < 1e-15);
+        let s = a.singular_values();
+        assert!(s.min() / s.max() > 1e-3, "σ = {s}");
+        assert!(!is_singular(1.0, &a, 1e-10));
+        // Truly singular and nearly singular matrices still are.
+        let mut equal = a.clone();
+        let row = equal.row(3).into_owned();
+        equal.set_row(4, &row);
+        assert!(is_singular(0.0, &equal, 1e-10));
+        let near = Matrix2::new(1.0, 0.0, 1.0, 1e-12);
+        assert!(is_singular(near.determinant(), &near, 1e-10));
+        assert!(is_singular(f64::NAN, &a, 1e-10));
     }
 
     #[test]

@@ -48,7 +48,7 @@ pub use dls::{DampedLeastSquares, Damping};
 pub use extended::{ExtendedJacobianNumeric, Stencil};
 pub use functional::{FnRelation, FunctionalConstraint, LinearRelation, Relation};
 pub(crate) use linalg::null_basis;
-pub use linalg::{hadamard_ratio, sigma_min, SvdAlloc};
+pub use linalg::{hadamard_ratio, is_singular, sigma_min, SvdAlloc};
 pub use model::{Linearization, Model};
 pub use nullspace::NullSpaceGradient;
 pub use pinv::PseudoInverse;
@@ -60,8 +60,9 @@ pub use task::{
 };
 
 /// The default threshold below which a matrix counts as singular, as a dimensionless ratio:
-/// σ_min(J)/σ_max(J) for J, and the Hadamard ratio |det J_e| / Π‖row‖ for J_e (which is 1 for
-/// orthogonal rows and 0 for dependent ones, whatever the units of the rows). 1e-10 means the
+/// σ_min(J)/σ_max(J) for J, and for J_e the Hadamard ratio |det J_e| / Π‖row‖ (which is 1 for
+/// orthogonal rows and 0 for dependent ones, whatever the units of the rows) together with,
+/// where that is small, σ_min/σ_max of J_e with unit rows ([`is_singular`]). 1e-10 means the
 /// configuration is within about 1e-10 rad of the singular set, where q̇ ≈ 1e10·ẋ is
 /// meaningless anyway.
 pub const DEFAULT_SINGULAR_RATIO: f64 = 1e-10;

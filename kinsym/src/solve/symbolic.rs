@@ -14,7 +14,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector, U1};
 
 use super::extended::classify;
-use super::linalg::{hadamard_ratio, lu_solve_in_place};
+use super::linalg::{hadamard_ratio, is_singular, lu_solve_in_place};
 use super::{
     check_finite, check_len, ConstrainedSolver, Linearization, Model, Regularity, SolveError,
     SolverAlloc, TapeFunction, TapeKinematics, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
@@ -124,9 +124,9 @@ fn regularity(e: &Values) -> Result<Regularity, SolveError> {
     Ok(Regularity { det: e.det_je, ratio: hadamard_ratio(e.det_je, &e.extended_jacobian) })
 }
 
-/// Checks the Hadamard ratio of J_e and classifies a singular one.
+/// Checks J_e's regularity ([`super::linalg::is_singular`]) and classifies a singular one.
 fn check_regular(e: &Values, ratio: f64) -> Result<(), SolveError> {
-    if hadamard_ratio(e.det_je, &e.extended_jacobian) <= ratio || !e.det_je.is_finite() {
+    if is_singular(e.det_je, &e.extended_jacobian, ratio) {
         return Err(match classify(&e.jacobian, e.det_je, ratio) {
             SolveError::Algorithmic { .. } => SolveError::Algorithmic { det: e.det_je },
             kinematic => kinematic,
