@@ -37,11 +37,10 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
     let lu = je.clone().full_piv_lu();
     let det = lu.determinant();
-    // Kinematic when J (the first m rows) has lost rank, algorithmic otherwise (Prop. 4.2).
-    let singular = || match kinematic_singularity(&je.rows(0, xdot.len()).into_owned()) {
-        Some(sigma_min) => SolveError::Kinematic { sigma_min },
-        None => SolveError::Algorithmic { det },
-    };
+    // Kinematic when J (the first m rows) has lost rank, algorithmic otherwise (Prop. 4.2):
+    // the classification every other law uses.
+    let singular =
+        || super::extended::classify(&je.rows(0, xdot.len()).into_owned(), det, SINGULAR_RELATIVE);
     // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
     // their own units and scales, and a well-conditioned J_e with rows of very different
     // sizes is not singular.
@@ -56,21 +55,6 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     }
 }
 
-/// σ_min of J if J is rank deficient by the kinematic test of [`pseudo_inverse`]
-/// (σ_min ≤ 3·10⁻⁷ ‖J‖_F, after an exact power-of-two scaling), `None` if J has full rank.
-/// An empty or zero J is rank deficient, with σ_min = 0.
-fn kinematic_singularity(j: &DMatrix<f64>) -> Option<f64> {
-    let amax = if j.is_empty() { 0.0 } else { j.amax() };
-    if amax == 0.0 {
-        return Some(0.0);
-    }
-    // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
-    let scale = 2f64.powi(amax.log2().floor() as i32);
-    let scaled = j / scale;
-    let sigma_min = scaled.singular_values().min();
-    (sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm()).then_some(sigma_min * scale)
-}
-
 /// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n). J is first
 /// scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J of
 /// entries 1e150 or 1e-160 neither overflows nor underflows; the kinematic test is
@@ -83,14 +67,19 @@ pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
         )));
     }
     check_finite(j, "J")?;
-    if let Some(sigma_min) = kinematic_singularity(j) {
-        return Err(SolveError::Kinematic { sigma_min });
+    let amax = j.amax();
+    if amax == 0.0 {
+        return Err(SolveError::Kinematic { sigma_min: 0.0 });
     }
-    // The same exact scaling as the test's (J ≠ 0 here).
-    let scale = 2f64.powi(j.amax().log2().floor() as i32);
+    // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
+    let scale = 2f64.powi(amax.log2().floor() as i32);
     let scaled = j / scale;
+    let sigma_min = scaled.singular_values().min();
+    if sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm() {
+        return Err(SolveError::Kinematic { sigma_min: sigma_min * scale });
+    }
     let jjt = &scaled * scaled.transpose();
-    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: 0.0 })?;
+    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: sigma_min * scale })?;
     let pinv = scaled.transpose() * inv / scale;
     if pinv.iter().all(|x| x.is_finite()) {
         Ok(pinv)

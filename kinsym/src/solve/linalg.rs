@@ -173,7 +173,9 @@ where
     let mut z = OMatrix::<f64, N, N>::zeros_generic(n_dim, n_dim);
     let mut sub = OMatrix::<f64, M, M>::zeros_generic(m_dim, m_dim);
     let first: Vec<usize> = (0..m).collect();
-    let basis = basis.filter(|b| b.len() == m && b.iter().all(|&c| c < n)).unwrap_or(&first);
+    // Validated by the caller (`ExtendedJacobianNumeric::with_basis_columns`).
+    let basis = basis.unwrap_or(&first);
+    debug_assert!(basis.len() == m && basis.iter().all(|&c| c < n), "basis {basis:?}");
     let others: Vec<usize> = (0..n).filter(|c| !basis.contains(c)).collect();
     for (k, &other) in others.iter().enumerate().take(n.saturating_sub(m)) {
         // The basis columns and this other one, in increasing order.
