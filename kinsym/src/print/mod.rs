@@ -31,6 +31,7 @@ mod plain;
 mod unicode;
 
 pub use listing::listing;
+pub use unicode::superscript;
 
 use num_bigint::BigInt;
 use num_traits::One;

@@ -32,7 +32,8 @@ fn symbol(name: &str) -> String {
 }
 
 /// `n` in superscript digits: `12` → `¹²`.
-fn superscript(n: u32) -> String {
+/// `n` in Unicode superscript digits: `12` → `¹²`.
+pub fn superscript(n: u32) -> String {
     const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     n.to_string().bytes().map(|b| DIGITS[usize::from(b - b'0')]).collect()
 }
