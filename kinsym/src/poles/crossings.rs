@@ -251,33 +251,14 @@ fn torus_crossings(
                     if !(changes(i, r, c) && changes(j, r, c)) {
                         continue;
                     }
-                    let (mut x, mut y) = (coord(c) + 0.5 * h, coord(r) + 0.5 * h);
-                    let mut converged = false;
-                    for _ in 0..40 {
-                        let (u, v) = (eval(fi, x, y), eval(fj, x, y));
-                        let d = 1e-7;
-                        let ux = (eval(fi, x + d, y) - eval(fi, x - d, y)) / (2.0 * d);
-                        let uy = (eval(fi, x, y + d) - eval(fi, x, y - d)) / (2.0 * d);
-                        let vx = (eval(fj, x + d, y) - eval(fj, x - d, y)) / (2.0 * d);
-                        let vy = (eval(fj, x, y + d) - eval(fj, x, y - d)) / (2.0 * d);
-                        let det = ux * vy - uy * vx;
-                        if det.abs() < 1e-300 {
-                            break;
-                        }
-                        let (dx, dy) = ((u * vy - v * uy) / det, (v * ux - u * vx) / det);
-                        x -= dx;
-                        y -= dy;
-                        if dx.abs() + dy.abs() < 1e-14 {
-                            converged = true;
-                            break;
-                        }
-                    }
+                    let seed = (coord(c) + 0.5 * h, coord(r) + 0.5 * h);
+                    let Some((x, y)) = newton_pair(|x, y| (eval(fi, x, y), eval(fj, x, y)), seed)
+                    else {
+                        continue;
+                    };
                     let near_cell = (x - coord(c) - 0.5 * h).abs() < 2.0 * h
                         && (y - coord(r) - 0.5 * h).abs() < 2.0 * h;
-                    if !(converged && near_cell)
-                        || eval(fi, x, y).abs() > 1e-10
-                        || eval(fj, x, y).abs() > 1e-10
-                    {
+                    if !near_cell || eval(fi, x, y).abs() > 1e-10 || eval(fj, x, y).abs() > 1e-10 {
                         continue;
                     }
                     let p = (wrap(x), wrap(y));
@@ -318,4 +299,30 @@ fn torus_crossings(
             })
             .collect(),
     )
+}
+
+/// Newton's method on two functions of two angles from `seed`, with central-difference
+/// derivatives: the point where both vanish, or `None` when the Jacobian is singular or 40
+/// steps do not converge.
+fn newton_pair(f: impl Fn(f64, f64) -> (f64, f64), seed: (f64, f64)) -> Option<(f64, f64)> {
+    let (mut x, mut y) = seed;
+    let d = 1e-7;
+    for _ in 0..40 {
+        let (u, v) = f(x, y);
+        let ((u_px, v_px), (u_mx, v_mx)) = (f(x + d, y), f(x - d, y));
+        let ((u_py, v_py), (u_my, v_my)) = (f(x, y + d), f(x, y - d));
+        let (ux, vx) = ((u_px - u_mx) / (2.0 * d), (v_px - v_mx) / (2.0 * d));
+        let (uy, vy) = ((u_py - u_my) / (2.0 * d), (v_py - v_my) / (2.0 * d));
+        let det = ux * vy - uy * vx;
+        if det.abs() < 1e-300 {
+            return None;
+        }
+        let (dx, dy) = ((u * vy - v * uy) / det, (v * ux - u * vx) / det);
+        x -= dx;
+        y -= dy;
+        if dx.abs() + dy.abs() < 1e-14 {
+            return Some((x, y));
+        }
+    }
+    None
 }

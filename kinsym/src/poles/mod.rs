@@ -187,3 +187,6 @@ pub fn analyse(
         example_5_1,
     })
 }
+
+#[cfg(test)]
+mod tests;
