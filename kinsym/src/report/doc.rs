@@ -29,12 +29,14 @@ pub struct Section {
     pub title: String,
     /// The content.
     pub blocks: Vec<Block>,
+    /// One line per finding, for the terminal summary (not rendered in the document).
+    pub findings: Vec<String>,
 }
 
 impl Section {
     /// An empty section.
     pub fn new(title: impl Into<String>) -> Section {
-        Section { title: title.into(), blocks: Vec::new() }
+        Section { title: title.into(), blocks: Vec::new(), findings: Vec::new() }
     }
 
     /// Appends a paragraph.
