@@ -36,6 +36,7 @@ pub mod plot;
 pub mod poles;
 pub mod poly;
 pub mod print;
+pub mod problem;
 pub mod rational;
 #[cfg(feature = "cli")]
 pub mod report;

@@ -28,8 +28,7 @@ pub use doc::{Block, Section};
 
 use crate::derivation::{Derivation, NullSpace};
 use crate::expr::{ExprId, Graph};
-use crate::kinematics::Chain;
-use crate::objective::Objective;
+use crate::problem::ProblemSpec;
 use crate::{print, simplify};
 
 /// Why the report could not be written.
@@ -77,10 +76,7 @@ pub struct Summary {
 /// The planar 3R derivation with symbolic or unit links and `sin_sq(2,3)`.
 fn planar3r(graph: &mut Graph, robot: &str, objective: &str) -> Result<Derivation, ReportError> {
     let s = "derivation";
-    let (chain, task) = Chain::preset(graph, robot).map_err(step(s))?;
-    let model = chain.model(graph, task).map_err(step(s))?;
-    let objective = Objective::parse(objective).map_err(step(s))?;
-    Derivation::new(graph, model, objective).map_err(step(s))
+    Ok(ProblemSpec::new(robot, objective).derive(graph).map_err(step(s))?.derivation)
 }
 
 fn show(graph: &mut Graph, e: ExprId) -> (String, String) {

@@ -1,9 +1,7 @@
 //! Example 4.3's closed paths for every law, and the line into the algorithmic singularity.
 
-use crate::derivation::Derivation;
 use crate::expr::Graph;
-use crate::kinematics::Chain;
-use crate::objective::Objective;
+use crate::problem::{Derived, ProblemSpec};
 
 use super::super::doc::Section;
 use super::super::{step, ReportError};
@@ -14,11 +12,9 @@ pub(in crate::report) fn build(graph: &mut Graph) -> Result<Section, ReportError
     use crate::solve::{Law, LawSettings, Laws, TapeFunction};
     use crate::trajectory::{self, Ellipse, Integrator, Options, Path as _, Polyline};
     let name = "closed path";
-    let (chain, task) = Chain::preset(graph, "planar3r").map_err(step(name))?;
-    let model = chain.model(graph, task).map_err(step(name))?;
-    let joints = model.joints.clone();
-    let d = Derivation::new(graph, model, Objective::parse("sin_sq(2,3)").map_err(step(name))?)
-        .map_err(step(name))?;
+    let Derived { chain, derivation: d } =
+        ProblemSpec::new("planar3r", "sin_sq(2,3)").derive(graph).map_err(step(name))?;
+    let joints = d.model.joints.clone();
     let laws = Laws::new(graph, &d, &[]).map_err(step(name))?;
     let arm_exprs = trajectory::arm_points(graph, &chain, &joints);
     let arm = TapeFunction::new(graph, &joints, &arm_exprs, &[]).map_err(step(name))?;
