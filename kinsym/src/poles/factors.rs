@@ -38,7 +38,7 @@ pub(super) fn factor_info(
 
 /// A polynomial in the half-angle variables, terms by decreasing lex order: `3 t2⁴ − 10 t2² + 19`
 /// (Unicode) or `3*t2^4 - 10*t2^2 + 19` (plain).
-pub fn poly_text(graph: &Graph, vars: &HalfAngle, p: &Poly, unicode: bool) -> String {
+pub(super) fn poly_text(graph: &Graph, vars: &HalfAngle, p: &Poly, unicode: bool) -> String {
     if p.is_zero() {
         return "0".to_owned();
     }

@@ -49,8 +49,6 @@ pub use analysis::{
     Analysis, Branch, Comparison, Crossing, DenominatorFactor, Entry, FactorInfo, FactorPoly, Kind,
     OnRelation, RealZeros, Root,
 };
-pub use factors::poly_text;
-pub use render::notation::pi_fraction;
 pub use restrict::parse_relation;
 pub use trig_factor::{factor_trig, TrigFactors};
 

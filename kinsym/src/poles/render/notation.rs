@@ -127,7 +127,7 @@ pub(in crate::poles) fn entry_numerator(
 }
 
 /// Exact-looking multiples of π: `2π/3`, `−π/2`, `π`, `0` (within 1e-12).
-pub fn pi_fraction(q: f64) -> Option<String> {
+pub(in crate::poles) fn pi_fraction(q: f64) -> Option<String> {
     let x = q / std::f64::consts::PI;
     for den in 1..=12i64 {
         let num = (x * den as f64).round();
