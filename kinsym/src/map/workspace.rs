@@ -137,7 +137,8 @@ pub(super) fn workspace_map(
             let y = arm.d.im - half_width + (row as f64 + 0.5) * 2.0 * half_width / n as f64;
             let cells = (0..n)
                 .map(|col| {
-                    let x = arm.d.re - half_width + (col as f64 + 0.5) * 2.0 * half_width / n as f64;
+                    let x =
+                        arm.d.re - half_width + (col as f64 + 0.5) * 2.0 * half_width / n as f64;
                     let sols = fibre_solutions(&arm, C::new(x, y), k, &mut g_at);
                     let reachable = sols.0;
                     let mut mask = 0u32;

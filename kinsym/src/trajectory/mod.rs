@@ -3,6 +3,7 @@
 //!
 //! - `path`: [`Path`]s with analytic velocities (circles, ellipses, polylines and segments,
 //!   Lissajous figures, orientation cones, poses, any closure).
+//! - `path_spec`: [`PathSpec`], the `KIND:NUMBERS` path language of `kinsym simulate`.
 //! - `integrate`: fixed-step RK4 and adaptive Dormand–Prince 5(4) steps.
 //! - `simulate`: [`simulate`] runs a law for some cycles with optional closed-loop drift
 //!   correction (CLIK: ẋ + K·(x ⊖ f(q)), and −K·(h(q) − C) in the constraint rows of the
@@ -23,6 +24,7 @@ mod figure;
 mod initial;
 mod integrate;
 mod path;
+mod path_spec;
 mod reach;
 mod simulate;
 
@@ -31,6 +33,7 @@ pub use figure::{arm_points, figure};
 pub use initial::{initial_configuration, initial_configuration_with, NewtonOptions, Start};
 pub use integrate::Integrator;
 pub use path::{Constant, Ellipse, FnPath, Lissajous, OrientationCone, Path, Polyline, PosePath};
+pub use path_spec::{BoxedPath, PathSpec, PathSpecError};
 pub use reach::{check_reach, closest_configuration};
 pub use simulate::{
     closure_error, simulate, simulate_with_progress, LimitPolicy, LimitViolation, Metrics, Options,

@@ -20,10 +20,10 @@ use kinsym::derivation::Derivation;
 use kinsym::expr::{ExprId, Graph};
 use kinsym::kinematics::{Chain, JointKind};
 use kinsym::objective::Objective;
-use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind, TaskPoint};
+use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind};
 use kinsym::trajectory::{
-    check_reach, initial_configuration, simulate_with_progress, Constant, Ellipse, Integrator,
-    LimitPolicy, Lissajous, Options, OrientationCone, Path, Polyline, PosePath, Run,
+    check_reach, initial_configuration, simulate_with_progress, BoxedPath, Integrator, LimitPolicy,
+    Options, PathSpec, PathSpecError, Run,
 };
 use nalgebra::{DVector, Matrix3, Vector3};
 use rayon::prelude::*;
@@ -126,76 +126,7 @@ fn parse_laws(text: &str) -> Result<Vec<Law>> {
         .collect()
 }
 
-/// A list of numbers after `kind:`, with its count checked.
-fn numbers(kind: &str, body: &str, counts: &[usize], meaning: &str) -> Result<Vec<f64>> {
-    let v = parse_list(body, &format!("--path {kind}"))?;
-    if !counts.contains(&v.len()) {
-        bail!("--path {kind}: expected {meaning}, got {} numbers", v.len());
-    }
-    Ok(v)
-}
-
-/// Points separated by ';'.
-fn points(kind: &str, body: &str, dim: usize) -> Result<Vec<Vec<f64>>> {
-    body.split(';')
-        .map(|p| {
-            let v = parse_list(p, &format!("--path {kind}"))?;
-            if v.len() != dim {
-                bail!("--path {kind}: each point needs {dim} coordinates, got {}", v.len());
-            }
-            Ok(v)
-        })
-        .collect()
-}
-
-type BoxedPath = Box<dyn Path + Send + Sync>;
-
-/// A vector path in `dim` coordinates.
-fn vector_path(kind: &str, body: &str, dim: usize, period: f64) -> Result<BoxedPath> {
-    let path: BoxedPath = match kind {
-        "circle" => {
-            let v = numbers(kind, body, &[dim + 1], &format!("{dim} centre coordinates and a radius"))?;
-            Box::new(Ellipse::circle(&v[..dim], v[dim], period)?)
-        }
-        "ellipse" => {
-            let v = numbers(kind, body, &[dim + 2], &format!("{dim} centre coordinates and two semi-axes"))?;
-            Box::new(Ellipse::new(&v[..dim], v[dim], v[dim + 1], period)?)
-        }
-        "line" => {
-            let v = numbers(kind, body, &[2 * dim], &format!("two points of {dim} coordinates"))?;
-            Box::new(Polyline::segment(&v[..dim], &v[dim..], period)?)
-        }
-        "polyline" => Box::new(Polyline::open(&points(kind, body, dim)?, period)?),
-        "polygon" => Box::new(Polyline::closed(&points(kind, body, dim)?, period)?),
-        "lissajous" => {
-            let v = numbers(kind, body, &[dim + 4], &format!("{dim} centre coordinates, AX, AY, P, Q"))?;
-            let freq = |x: f64| -> Result<u32> {
-                if x >= 1.0 && x.fract() == 0.0 && x <= 1000.0 {
-                    Ok(x as u32)
-                } else {
-                    bail!("--path lissajous: frequencies must be whole numbers from 1, got {x}")
-                }
-            };
-            let (p, q) = (freq(v[dim + 2])?, freq(v[dim + 3])?);
-            Box::new(Lissajous::new(&v[..dim], (v[dim], v[dim + 1]), (p, q), TAU / 4.0, period)?)
-        }
-        // `cone` is an orientation path: it is offered only for orientation and pose tasks.
-        "cone" => bail!("--path cone: an orientation path, but this task has {dim} coordinates, not an orientation; known here: circle, ellipse, line, polyline, polygon, lissajous"),
-        _ => bail!(
-            "--path: unknown path '{kind}'; known: circle, ellipse, line, polyline, polygon, lissajous, and cone for orientation and pose tasks"
-        ),
-    };
-    Ok(path)
-}
-
-/// An orientation cone about the reference orientation.
-fn cone(body: &str, reference: Matrix3<f64>, period: f64) -> Result<BoxedPath> {
-    let v = numbers("cone", body, &[1, 4], "ALPHA or ALPHA,AX,AY,AZ")?;
-    let axis = if v.len() == 4 { Vector3::new(v[1], v[2], v[3]) } else { Vector3::z() };
-    Ok(Box::new(OrientationCone::new(reference, axis, v[0], period)?))
-}
-
-/// The path of `--path` for a task of `kind` and dimension `m`.
+/// The path of `--path` for a task of `kind` and dimension `m`; errors name the flag.
 fn parse_path(
     text: &str,
     kind: TaskKind,
@@ -203,31 +134,11 @@ fn parse_path(
     period: f64,
     reference: (Vector3<f64>, Matrix3<f64>),
 ) -> Result<BoxedPath> {
-    let (name, body) = text.split_once(':').ok_or_else(|| {
-        anyhow!("--path: expected KIND:NUMBERS such as circle:1.5,0,0.5, got '{text}'")
-    })?;
-    let name = name.trim();
-    Ok(match kind {
-        TaskKind::Vector => vector_path(name, body, m, period)?,
-        TaskKind::Orientation => match name {
-            "cone" => cone(body, reference.1, period)?,
-            _ => bail!("--path: the orientation task takes cone:ALPHA[,AX,AY,AZ], got '{name}'"),
-        },
-        TaskKind::Pose => {
-            let (p, r) = reference;
-            if name == "cone" {
-                let position = TaskPoint::Vector(DVector::from_column_slice(p.as_slice()));
-                Box::new(PosePath::new(
-                    Box::new(Constant::new(position, period)?),
-                    cone(body, r, period)?,
-                )?)
-            } else {
-                // The orientation is held; the pose path is open if the position path is.
-                let position = vector_path(name, body, 3, period)?;
-                let orientation = Box::new(Constant::new(TaskPoint::Orientation(r), period)?);
-                Box::new(PosePath::new(position, orientation)?)
-            }
-        }
+    let built = text.parse::<PathSpec>().and_then(|spec| spec.build(kind, m, period, reference));
+    built.map_err(|e| match e {
+        PathSpecError::Syntax { kind: Some(k), message } => anyhow!("--path {k}: {message}"),
+        PathSpecError::Syntax { kind: None, message } => anyhow!("--path: {message}"),
+        other => anyhow!(other),
     })
 }
 
