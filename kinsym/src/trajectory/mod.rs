@@ -11,6 +11,7 @@
 //!   time, the kind of singularity and its value (never a NaN), and returns a [`Run`] with its
 //!   [`Metrics`]: the closure error ‖q(kT) − q(0)‖ of every cycle, the task-space tracking
 //!   error, min σ(J), min |det J_e|, max ‖q̇‖ and max |G|.
+//! - `experiment`: [`Experiment`] runs several laws along one path from one start.
 //! - `initial`: [`initial_configuration`], damped Newton on [f(q) ⊖ x₀; G(q)] = 0, so that the
 //!   start extremises g on its fibre as §4 requires.
 //!
@@ -19,6 +20,7 @@
 //! bisection; this catches the removable crossings too, where q̇ stays bounded but the
 //! constrained extremum changes type (the paper's advice: avoid them).
 
+mod experiment;
 #[cfg(feature = "cli")]
 mod figure;
 mod initial;
@@ -28,6 +30,7 @@ mod path_spec;
 mod reach;
 mod simulate;
 
+pub use experiment::{Experiment, LawRun};
 #[cfg(feature = "cli")]
 pub use figure::{arm_points, figure};
 pub use initial::{initial_configuration, initial_configuration_with, NewtonOptions, Start};

@@ -9,10 +9,10 @@
 //! measured, and the command then exits non-zero with one line naming the law, the time, the
 //! kind of singularity and its value.
 
-use std::cell::Cell;
 use std::f64::consts::TAU;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{anyhow, bail, Context as _, Result};
 use clap::{Args, ValueEnum};
@@ -22,11 +22,10 @@ use kinsym::kinematics::{Chain, JointKind};
 use kinsym::objective::Objective;
 use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind};
 use kinsym::trajectory::{
-    check_reach, initial_configuration, simulate_with_progress, BoxedPath, Integrator, LimitPolicy,
-    Options, PathSpec, PathSpecError, Run,
+    check_reach, initial_configuration, BoxedPath, Experiment, Integrator, LimitPolicy, Options,
+    PathSpec, PathSpecError, Run,
 };
 use nalgebra::{DVector, Matrix3, Vector3};
-use rayon::prelude::*;
 use serde_json::{json, Value};
 
 use crate::problem::{parse_list, parse_params, Problem};
@@ -404,12 +403,8 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
         damping_threshold: args.damping_threshold,
         ..LawSettings::default()
     };
-    let built = laws_wanted
-        .iter()
-        .map(|&law| laws.build(law, &settings).map(|s| (law, s)))
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .context("building the laws")?;
-
+    let experiment =
+        Experiment { laws: &laws, settings, path: &*path, start: start.q.clone(), options };
     let total = (laws_wanted.len() as f64 * args.cycles as f64 * path.period() * 1000.0) as u64;
     let bar = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(total.max(1));
@@ -421,20 +416,18 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let outcomes: Vec<Outcome> = built
-        .par_iter()
-        .map(|(law, solver)| {
-            let done = Cell::new(0u64);
-            let progress = |t: f64| {
-                let now = (t * 1000.0) as u64;
-                bar.inc(now.saturating_sub(done.get()));
-                done.set(now);
-            };
-            let run =
-                simulate_with_progress(&**solver, model, &*path, &start.q, &options, &progress)
-                    .map_err(|e| e.to_string());
-            Outcome { law: *law, run }
-        })
+    // Milliseconds of path time done, per law: the bar advances by each law's increments.
+    let done: Vec<AtomicU64> = laws_wanted.iter().map(|_| AtomicU64::new(0)).collect();
+    let progress = |law: usize, t: f64| {
+        let now = (t * 1000.0) as u64;
+        let before = done[law].swap(now, Ordering::Relaxed);
+        bar.inc(now.saturating_sub(before));
+    };
+    let outcomes: Vec<Outcome> = experiment
+        .run(&laws_wanted, &progress)
+        .context("building the laws")?
+        .into_iter()
+        .map(|r| Outcome { law: r.law, run: r.run.map_err(|e| e.to_string()) })
         .collect();
     bar.finish_and_clear();
 

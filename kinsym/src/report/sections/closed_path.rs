@@ -10,7 +10,7 @@ use super::super::{step, ReportError};
 /// singularity at the workspace origin.
 pub(in crate::report) fn build(graph: &mut Graph) -> Result<Section, ReportError> {
     use crate::solve::{Law, LawSettings, Laws, TapeFunction};
-    use crate::trajectory::{self, Ellipse, Integrator, Options, Path as _, Polyline};
+    use crate::trajectory::{self, Ellipse, Experiment, Integrator, Options, Path as _, Polyline};
     let name = "closed path";
     let Derived { chain, derivation: d } =
         ProblemSpec::new("planar3r", "sin_sq(2,3)").derive(graph).map_err(step(name))?;
@@ -25,21 +25,27 @@ pub(in crate::report) fn build(graph: &mut Graph) -> Result<Section, ReportError
     let options = Options::default()
         .with_cycles(10)
         .with_integrator(Integrator::DormandPrince { rtol: 1e-12, atol: 1e-12 });
-    let settings = LawSettings::default();
-    let mut runs = Vec::new();
-    for law in [
+    let experiment = Experiment {
+        laws: &laws,
+        settings: LawSettings::default(),
+        path: &circle,
+        start: start.q.clone(),
+        options,
+    };
+    let which = [
         Law::ExtendedJacobian,
         Law::GeneralizedInverse,
         Law::PseudoInverse,
         Law::NullSpace,
         Law::Dls,
         Law::Functional,
-    ] {
-        let solver = laws.build(law, &settings).map_err(step(name))?;
-        let run = trajectory::simulate(solver.as_ref(), laws.model(), &circle, &start.q, &options)
-            .map_err(|e| e.to_string());
-        runs.push((law.name(), run));
-    }
+    ];
+    let runs: Vec<(&str, Result<trajectory::Run, String>)> = experiment
+        .run(&which, &|_, _| {})
+        .map_err(step(name))?
+        .into_iter()
+        .map(|r| (r.law.name(), r.run.map_err(|e| e.to_string())))
+        .collect();
     let mut sec = Section::new("Example 4.3: closed paths, every law");
     sec.para(format!(
         "The wrist point of the unit-link planar 3R runs 10 times around the circle of centre (1.5, 0) and radius 0.5 (one cycle per 2π s), from q(0) = ({:.6}, {:.6}, {:.6}) found by Newton on [f(q) − x(0); G(q)] = 0, so that q(0) extremises g on its fibre (the branch q2 = q3). Dormand–Prince with rtol = atol = 1e-12, no drift correction. Closure error is ‖q(kT) − q(0)‖ after cycle k.",
@@ -103,7 +109,7 @@ pub(in crate::report) fn build(graph: &mut Graph) -> Result<Section, ReportError
     let line = Polyline::segment(&[1.2, 0.3], &[-1.2, -0.3], 2.0).map_err(step(name))?;
     let start_line = trajectory::initial_configuration(laws.model(), &line.sample(0.0).0, &guess)
         .map_err(step(name))?;
-    let solver = laws.build(Law::ExtendedJacobian, &settings).map_err(step(name))?;
+    let solver = laws.build(Law::ExtendedJacobian, &LawSettings::default()).map_err(step(name))?;
     let run = trajectory::simulate(
         solver.as_ref(),
         laws.model(),
