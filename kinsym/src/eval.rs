@@ -4,6 +4,15 @@
 //! that the same expressions can be evaluated at many points cheaply (tests, the numeric
 //! solvers and the benches use it as the reference for generated code). Shared subexpressions
 //! are evaluated once per point.
+//!
+//! Angles are reduced before they are summed: the argument of a sine or cosine that is an
+//! integer combination Σ kᵢ·xᵢ + c of symbols (q1 + q2, 2·q3 − q1 + π/2) is evaluated from the
+//! symbols reduced to (−π, π] by [`crate::angle::wrap`], which changes nothing mathematically
+//! (such a function is 2π-periodic in each xᵢ) but keeps the digits of q2 in q1 + q2 when q1
+//! has accumulated many turns. Only those uses are reduced: a symbol anywhere else (the
+//! (q − mid)² of joint centering, a prismatic joint's length, sin(q/2)) is read as given.
+//! [`Tape::periodic_in`] tells whether a symbol is reduced everywhere it occurs, so that a
+//! caller may reduce it too (the numeric laws difference at the reduced angle).
 
 use crate::expr::{ExprId, Func, Graph, Node, SymbolId};
 
@@ -20,6 +29,8 @@ pub enum EvalError {
 enum Op {
     Const(f64),
     Sym(usize),
+    /// A symbol reduced to (−π, π] ([`crate::angle::wrap`]), read only inside trig arguments.
+    Wrapped(usize),
     Add(u32, u32),
     Mul(u32, u32),
     Powi(u32, i32),
@@ -32,24 +43,87 @@ pub struct Tape {
     ops: Vec<Op>,
     outputs: Vec<u32>,
     symbols: Vec<SymbolId>,
+    /// The symbols read unreduced somewhere (sorted).
+    raw_symbols: Vec<SymbolId>,
+}
+
+/// An integer combination Σ kᵢ·xᵢ of symbols other than π, plus the remaining (constant)
+/// terms of the sum: the argument shape of a sine or cosine that the tape reduces.
+struct LinearAngle {
+    terms: Vec<(SymbolId, i64)>,
+    rest: Vec<ExprId>,
+}
+
+/// `arg` as Σ kᵢ·xᵢ + (constants and multiples of π), with integer kᵢ; `None` for any other
+/// shape (a product of symbols, q/2, a function) and for an argument without symbols.
+fn linear_angle(graph: &Graph, arg: ExprId) -> Option<LinearAngle> {
+    let terms: Vec<ExprId> = match graph.node(arg) {
+        Node::Add(t) => t.to_vec(),
+        _ => vec![arg],
+    };
+    let mut angle = LinearAngle { terms: Vec::new(), rest: Vec::new() };
+    for t in terms {
+        let (sym, k) = match graph.node(t) {
+            Node::Const(_) => (SymbolId::PI, None),
+            Node::Sym(s) => (*s, Some(1)),
+            Node::Mul(f) if f.len() == 2 => match (graph.node(f[0]), graph.node(f[1])) {
+                (Node::Const(k), Node::Sym(s)) => (*s, k.to_i64()),
+                _ => return None,
+            },
+            _ => return None,
+        };
+        match k {
+            // Constants and any multiple of π are offsets, evaluated as they are.
+            _ if sym == SymbolId::PI => angle.rest.push(t),
+            Some(k) => angle.terms.push((sym, k)),
+            None => return None,
+        }
+    }
+    (!angle.terms.is_empty()).then_some(angle)
 }
 
 impl Tape {
     /// Compiles the expressions `roots` of `graph`.
     pub fn new(graph: &Graph, roots: &[ExprId]) -> Tape {
         let order = graph.reachable(roots);
-        let mut slot = vec![u32::MAX; order.last().map_or(0, |l| l.index() + 1)];
+        let len = order.last().map_or(0, |l| l.index() + 1);
+        // The sines and cosines whose argument is evaluated from reduced symbols; their
+        // argument node itself is needed only if something else uses it.
+        let mut reduced: Vec<Option<LinearAngle>> = (0..len).map(|_| None).collect();
+        for &id in &order {
+            if let Node::Func(Func::Sin | Func::Cos, arg) = graph.node(id) {
+                reduced[id.index()] = linear_angle(graph, *arg);
+            }
+        }
+        let mut needed = vec![false; len];
+        for r in roots {
+            needed[r.index()] = true;
+        }
+        for &id in order.iter().rev() {
+            if !needed[id.index()] {
+                continue;
+            }
+            match &reduced[id.index()] {
+                Some(angle) => angle.rest.iter().for_each(|t| needed[t.index()] = true),
+                None => graph.node(id).children().iter().for_each(|c| needed[c.index()] = true),
+            }
+        }
+        let mut slot = vec![u32::MAX; len];
         let mut ops = Vec::with_capacity(order.len());
         let push = |ops: &mut Vec<Op>, op: Op| {
             ops.push(op);
             (ops.len() - 1) as u32
         };
         let mut symbols = Vec::new();
-        for id in order {
+        let mut raw_symbols = Vec::new();
+        let mut wrapped: Vec<(SymbolId, u32)> = Vec::new();
+        let mut reduced_args: Vec<(ExprId, u32)> = Vec::new();
+        for id in order.into_iter().filter(|id| needed[id.index()]) {
             let s = match graph.node(id) {
                 Node::Const(c) => push(&mut ops, Op::Const(c.to_f64())),
                 Node::Sym(sym) => {
                     symbols.push(*sym);
+                    raw_symbols.push(*sym);
                     push(&mut ops, Op::Sym(sym.index()))
                 }
                 Node::Add(terms) => {
@@ -67,13 +141,62 @@ impl Tape {
                     acc
                 }
                 Node::Pow(base, n) => push(&mut ops, Op::Powi(slot[base.index()], *n)),
-                Node::Func(f, arg) => push(&mut ops, Op::Func(*f, slot[arg.index()])),
+                Node::Func(f, arg) => match &reduced[id.index()] {
+                    Some(angle) => {
+                        // sin and cos of one argument share its reduced value.
+                        let a = match reduced_args.iter().find(|(e, _)| e == arg) {
+                            Some(&(_, a)) => a,
+                            None => {
+                                let mut acc: Option<u32> = None;
+                                for &(sym, k) in &angle.terms {
+                                    let w = match wrapped.iter().find(|(s, _)| *s == sym) {
+                                        Some(&(_, w)) => w,
+                                        None => {
+                                            symbols.push(sym);
+                                            let w = push(&mut ops, Op::Wrapped(sym.index()));
+                                            wrapped.push((sym, w));
+                                            w
+                                        }
+                                    };
+                                    let term = if k == 1 {
+                                        w
+                                    } else {
+                                        let kc = push(&mut ops, Op::Const(k as f64));
+                                        push(&mut ops, Op::Mul(kc, w))
+                                    };
+                                    acc = Some(match acc {
+                                        Some(a) => push(&mut ops, Op::Add(a, term)),
+                                        None => term,
+                                    });
+                                }
+                                let mut a = acc.unwrap_or(u32::MAX);
+                                for t in &angle.rest {
+                                    a = push(&mut ops, Op::Add(a, slot[t.index()]));
+                                }
+                                reduced_args.push((*arg, a));
+                                a
+                            }
+                        };
+                        push(&mut ops, Op::Func(*f, a))
+                    }
+                    None => push(&mut ops, Op::Func(*f, slot[arg.index()])),
+                },
             };
             slot[id.index()] = s;
         }
         let outputs = roots.iter().map(|r| slot[r.index()]).collect();
         symbols.sort_unstable();
-        Tape { ops, outputs, symbols }
+        symbols.dedup();
+        raw_symbols.sort_unstable();
+        Tape { ops, outputs, symbols, raw_symbols }
+    }
+
+    /// Whether the outputs are 2π-periodic in `sym` because it occurs only in reduced sine and
+    /// cosine arguments (see the module documentation), so that a caller may reduce its value
+    /// with [`crate::angle::wrap`] without changing any output; true for a symbol the outputs
+    /// do not depend on.
+    pub fn periodic_in(&self, sym: SymbolId) -> bool {
+        self.raw_symbols.binary_search(&sym).is_err()
     }
 
     /// The symbols the outputs depend on.
@@ -100,6 +223,7 @@ impl Tape {
             let v = match *op {
                 Op::Const(c) => c,
                 Op::Sym(s) => values.get(s).copied().unwrap_or(f64::NAN),
+                Op::Wrapped(s) => crate::angle::wrap(values.get(s).copied().unwrap_or(f64::NAN)),
                 Op::Add(a, b) => scratch[a as usize] + scratch[b as usize],
                 Op::Mul(a, b) => scratch[a as usize] * scratch[b as usize],
                 Op::Powi(a, n) => scratch[a as usize].powi(n),
@@ -195,5 +319,45 @@ mod tests {
         let p = g.pi();
         let c = g.cos(p);
         assert!((evaluate(&g, c, &[]).unwrap() + 1.0).abs() < 1e-15);
+    }
+
+    /// sin(q1 + q2)·cos(2q1 − q2 + π/2) does not lose q2 when q1 has made 1e8, 1e12 or 1e20/2π
+    /// turns: the value equals the one at q1 reduced by hand (60 digits), to rounding.
+    #[test]
+    fn angles_are_reduced_before_they_are_summed() {
+        let mut g = Graph::new();
+        let e = crate::parse::parse(&mut g, "sin(q1 + q2) * cos(2*q1 - q2 + pi/2) + q2").unwrap();
+        let tape = Tape::new(&g, &[e]);
+        let (q1, q2) = (g.find_symbol("q1").unwrap(), g.find_symbol("q2").unwrap());
+        let at = |a: f64| tape.eval(&Bindings::new(&g).with(q1, a).with(q2, 0.7))[0];
+        for (x, reduced) in crate::angle::REDUCED_BY_HAND {
+            let (v, expected) = (at(x), at(reduced));
+            assert!(
+                (v - expected).abs() <= 1e-15 * expected.abs(),
+                "q1 = {x:e}: {v} vs {expected}"
+            );
+        }
+        assert!(tape.periodic_in(q1), "q1 occurs only in reduced arguments");
+        assert!(!tape.periodic_in(q2), "q2 also occurs outside them");
+    }
+
+    /// Only integer combinations are reduced: sin(q/2) and (q − 1)² are not 2π-periodic.
+    #[test]
+    fn non_periodic_uses_are_read_as_given() {
+        let mut g = Graph::new();
+        for text in ["sin(q1/2)", "(q1 - 1)^2 + sin(q1)", "sin(q1*q2)"] {
+            let e = crate::parse::parse(&mut g, text).unwrap();
+            let tape = Tape::new(&g, &[e]);
+            let q1 = g.find_symbol("q1").unwrap();
+            assert!(!tape.periodic_in(q1), "{text}");
+            let direct = |x: f64| match text {
+                "sin(q1/2)" => (x / 2.0).sin(),
+                "(q1 - 1)^2 + sin(q1)" => (x - 1.0).powi(2) + x.sin(),
+                _ => (x * 0.3).sin(),
+            };
+            let q2 = g.symbol_id("q2");
+            let v = tape.eval(&Bindings::new(&g).with(q1, 7.5).with(q2, 0.3))[0];
+            assert!((v - direct(7.5)).abs() < 1e-14, "{text}: {v}");
+        }
     }
 }

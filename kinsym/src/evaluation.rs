@@ -236,3 +236,51 @@ impl Evaluation {
         Value::Object(obj)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Chain;
+    use crate::objective::Objective;
+
+    fn planar3r_sin_sq(graph: &mut Graph) -> Evaluator {
+        let (chain, task) = Chain::preset(graph, "planar3r").unwrap();
+        let model = chain.model(graph, task).unwrap();
+        let d = Derivation::new(graph, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        Evaluator::new(graph, &d, &[]).unwrap()
+    }
+
+    fn close(a: &[f64], b: &[f64], what: &str) {
+        let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for (x, y) in a.iter().zip(b) {
+            // A few roundings of unit-sized trigonometric terms.
+            assert!((x - y).abs() <= 2e-15 * scale, "{what}: {a:?} vs {b:?}");
+        }
+    }
+
+    /// See: issue #14, defect 5. G does not depend on q1, and every quantity at q1 = 1e8, 1e12
+    /// and 1e20 equals its value at q1 reduced by hand (60 digits); before, G drifted from
+    /// −0.5347962282 (q1 = 0) to −0.53479622030 (1e8) and −0.5347396 (1e12), and q1 = 1e20
+    /// was a "kinematic singularity".
+    #[test]
+    fn large_joint_angles_keep_their_precision() {
+        let mut g = Graph::new();
+        let ev = planar3r_sin_sq(&mut g);
+        let xdot = [0.1, -0.2];
+        let at_zero = ev.at(&[0.0, 0.7, 0.1], &xdot).unwrap();
+        for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
+            let big = ev.at(&[q1, 0.7, 0.1], &xdot).unwrap();
+            let hand = ev.at(&[reduced, 0.7, 0.1], &xdot).unwrap();
+            close(&big.constraint, &at_zero.constraint, "G against q1 = 0");
+            close(&big.constraint, &hand.constraint, "G");
+            close(big.jacobian.as_slice(), hand.jacobian.as_slice(), "J");
+            close(big.extended_jacobian.as_slice(), hand.extended_jacobian.as_slice(), "J_e");
+            for law in ["extended_jacobian", "generalized_inverse"] {
+                let (Ok(a), Ok(b)) = (&big.qdot[law], &hand.qdot[law]) else {
+                    panic!("{law} at q1 = {q1:e}: {:?}", big.qdot[law]);
+                };
+                close(a, b, law);
+            }
+        }
+    }
+}

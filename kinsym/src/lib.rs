@@ -2,7 +2,7 @@
 //! kinematically redundant robot arms (Baillieul, 1985).
 //!
 //! The crate is layered; each module uses only those listed before it:
-//! [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`mod@diff`]
+//! [`angle`] (angles reduced to (−π, π]), [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`mod@diff`]
 //! (derivatives), [`eval`] (the floating-point interpreter), [`parse`] (text to expressions),
 //! [`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
 //! display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).
@@ -16,6 +16,7 @@
 // generated code outside this crate does.
 extern crate self as kinsym;
 
+pub mod angle;
 pub mod cse;
 pub mod derivation;
 pub mod diff;
