@@ -225,7 +225,8 @@ impl Laws {
                 }
             },
             Law::ExtendedJacobianNumeric => Box::new(
-                ExtendedJacobianNumeric::new(kin(), value)?
+                // g as a tape, which knows the joints it is periodic in.
+                ExtendedJacobianNumeric::new(kin(), self.g.clone())?
                     .with_stencil(settings.stencil)
                     .with_singular_ratio(ratio)
                     .with_basis_columns(&self.basis_columns),
@@ -265,5 +266,36 @@ mod tests {
         let v = qdot.qdot(&q, &xdot).unwrap();
         assert!((v[1] + v[2]).abs() < 1e-9);
         assert!(laws.clone().with_relations(&g, &d, &[], &[]).is_err());
+    }
+
+    /// See: issue #14, defect 5. Every law, including those that difference the compiled
+    /// kinematics (J) and g (∂G/∂q), gives at q1 = 1e8, 1e12 and 1e20 the q̇ it gives at q1
+    /// reduced by hand; before, the step grew with |q1| (6e14 rad at 1e20). The reduced angle
+    /// may differ from the hand value by an ulp of π (4e-16): the symbolic laws pass that on
+    /// as it is, one difference with h ≈ 6e-6 amplifies it to ~1e-10, and the numeric extended
+    /// Jacobian's nested differences (outer h = 5e-3) to ~1e-7 (7e-9 seen).
+    #[test]
+    fn large_joint_angles_give_the_same_velocities() {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, "planar3r").unwrap();
+        let model = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let laws = Laws::new(&g, &d, &[]).unwrap();
+        let xdot = DVector::from_vec(vec![0.1, -0.2]);
+        let tolerance = |law: Law| match law {
+            Law::ExtendedJacobian | Law::GeneralizedInverse => 1e-14,
+            Law::ExtendedJacobianNumeric => 1e-7,
+            _ => 1e-10,
+        };
+        for law in Law::ALL {
+            let solver = laws.build(law, &LawSettings::default()).unwrap();
+            for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
+                let big = solver.qdot(&DVector::from_vec(vec![q1, 0.7, 0.1]), &xdot);
+                let hand = solver.qdot(&DVector::from_vec(vec![reduced, 0.7, 0.1]), &xdot).unwrap();
+                let big = big.unwrap_or_else(|e| panic!("{} at q1 = {q1:e}: {e}", law.name()));
+                let error = (&big - &hand).norm() / hand.norm();
+                assert!(error < tolerance(law), "{} at q1 = {q1:e}: {error:e}", law.name());
+            }
+        }
     }
 }

@@ -22,7 +22,7 @@ use super::linalg::{
     det_in_place, hadamard_ratio, is_singular, lu_solve_in_place, null_basis, singular_range,
 };
 use super::pinv::{check_inputs, finite_qdot};
-use super::task::fd_step;
+use super::task::{fd_center, fd_step};
 use super::{
     check_finite, check_len, to_dim, ConstrainedSolver, Linearization, Model, ObjectiveFunction,
     Regularity, SolveError, SolverAlloc, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
@@ -165,21 +165,24 @@ where
                 je[(row, col)] = j[(row, col)];
             }
         }
-        let mut qs = q.clone();
+        // G is periodic in a joint when both f and g are.
+        let center = fd_center(q, |i| self.task.periodic(i) && self.objective.periodic(i));
+        let mut qs = center.clone();
         let g_at = |qs: &mut OVector<f64, T::Dof>, i: usize, x: f64| {
             qs[i] = x;
             let g = self.constraint(qs).map(|(_, g)| g);
-            qs[i] = q[i];
+            qs[i] = center[i];
             g
         };
         for i in 0..n {
-            let h = fd_step(q[i], self.stencil.step());
-            let (plus, minus) = (q[i] + h, q[i] - h);
+            let x = center[i];
+            let h = fd_step(x, self.stencil.step());
+            let (plus, minus) = (x + h, x - h);
             let central = (g_at(&mut qs, i, plus)? - g_at(&mut qs, i, minus)?) / (plus - minus);
             let column = match self.stencil {
                 Stencil::Central => central,
                 Stencil::Richardson => {
-                    let (plus2, minus2) = (q[i] + 2.0 * h, q[i] - 2.0 * h);
+                    let (plus2, minus2) = (x + 2.0 * h, x - 2.0 * h);
                     let wide =
                         (g_at(&mut qs, i, plus2)? - g_at(&mut qs, i, minus2)?) / (plus2 - minus2);
                     // D(h) − (D(2h) − D(h))/3 cancels the h² term of the central difference.

@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use nalgebra::{DVector, Dyn, Matrix3, OMatrix, Vector3};
 
 use super::task::{pose_jacobian, vector_jacobian};
-use super::{SolveError, TaskFunction, TaskKind, TaskPoint};
+use super::{ObjectiveFunction, SolveError, TaskFunction, TaskKind, TaskPoint};
 use crate::eval::{Bindings, EvalError, Tape};
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::kinematics::TaskModel;
@@ -23,6 +23,8 @@ pub struct TapeFunction {
     tape: Tape,
     joint_slots: Vec<usize>,
     outputs: usize,
+    /// Per joint, whether every output is 2π-periodic in it ([`Tape::periodic_in`]).
+    periodic: Vec<bool>,
     /// Symbol values with the parameters bound.
     base: Vec<f64>,
     /// A working copy of `base` and the tape's scratch.
@@ -35,6 +37,7 @@ impl Clone for TapeFunction {
             tape: self.tape.clone(),
             joint_slots: self.joint_slots.clone(),
             outputs: self.outputs,
+            periodic: self.periodic.clone(),
             base: self.base.clone(),
             state: Mutex::new((self.base.clone(), Vec::new())),
         }
@@ -66,9 +69,10 @@ impl TapeFunction {
             }
         }
         Ok(TapeFunction {
-            tape,
             joint_slots: joints.iter().map(|s| s.index()).collect(),
             outputs: outputs.len(),
+            periodic: joints.iter().map(|&s| tape.periodic_in(s)).collect(),
+            tape,
             base: bindings.values().to_vec(),
             state: Mutex::new((bindings.values().to_vec(), Vec::new())),
         })
@@ -82,6 +86,13 @@ impl TapeFunction {
     /// The number of outputs.
     pub fn outputs(&self) -> usize {
         self.outputs
+    }
+
+    /// Whether every output is 2π-periodic in joint `joint` (it enters only through sines and
+    /// cosines of whole multiples of it, as a revolute joint does), so that its angle may be
+    /// reduced: false for a prismatic joint, for joint centering's (q − mid)², and past the end.
+    pub fn periodic(&self, joint: usize) -> bool {
+        self.periodic.get(joint).copied().unwrap_or(false)
     }
 
     /// Evaluates at joint values `q`, writing one value per output to `out`.
@@ -215,9 +226,27 @@ impl TaskFunction for TapeKinematics {
     fn jacobian(&self, q: &DVector<f64>) -> Result<OMatrix<f64, Dyn, Dyn>, SolveError> {
         let (n, m) = self.dims();
         match self.kind {
-            TaskKind::Vector => vector_jacobian(n, m, q, |q| self.vector(q.as_slice())),
-            kind => pose_jacobian(n, m, kind, q, |q| self.pose(q.as_slice())),
+            TaskKind::Vector => {
+                vector_jacobian(n, m, q, |i| self.periodic(i), |q| self.vector(q.as_slice()))
+            }
+            kind => pose_jacobian(n, m, kind, q, |i| self.periodic(i), |q| self.pose(q.as_slice())),
         }
+    }
+
+    fn periodic(&self, joint: usize) -> bool {
+        self.function.periodic(joint)
+    }
+}
+
+/// A one-output tape as an objective g, with ∇g by central differences centred at the reduced
+/// angles of the joints g is periodic in.
+impl ObjectiveFunction<Dyn> for TapeFunction {
+    fn value(&self, q: &DVector<f64>) -> f64 {
+        self.eval(q.as_slice()).ok().and_then(|v| v.first().copied()).unwrap_or(f64::NAN)
+    }
+
+    fn periodic(&self, joint: usize) -> bool {
+        TapeFunction::periodic(self, joint)
     }
 }
 

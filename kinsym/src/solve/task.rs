@@ -13,6 +13,12 @@
 //! Central differences use the step h = ∛ε·max(1, |qᵢ|) ≈ 6e-6 rad, which balances the
 //! truncation error h²·f‴/6 against the rounding error ε·f/h: both are about 1e-11 for the
 //! unit-scale trigonometric functions of a robot, so J is accurate to ~1e-11.
+//!
+//! A coordinate in which the function is 2π-periodic (a revolute joint: see
+//! [`TaskFunction::periodic`]) is differenced at its angle reduced to (−π, π]
+//! ([`crate::angle::wrap`]), with the same step, so that a joint that has turned 1e8 times is
+//! differenced as accurately as one that has not (at q = 1e20 the relative step would be 6e14
+//! rad, and q ± 6e-6 is not even representable).
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Matrix3, OMatrix, OVector, Vector3};
@@ -25,6 +31,29 @@ pub(crate) const FD_STEP: f64 = 6.055_454_452_393_339_5e-6;
 /// The step of a central difference at coordinate value `x` for relative step `scale`.
 pub(crate) fn fd_step(x: f64, scale: f64) -> f64 {
     scale * x.abs().max(1.0)
+}
+
+/// Where central differences at `q` are centred: `q` with the coordinates the function is
+/// 2π-periodic in reduced to (−π, π] (the function and its derivatives are the same there).
+pub(crate) fn fd_center<N: Dim>(
+    q: &OVector<f64, N>,
+    periodic: impl Fn(usize) -> bool,
+) -> OVector<f64, N>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    let mut center = q.clone();
+    for (i, x) in center.iter_mut().enumerate() {
+        if periodic(i) {
+            *x = crate::angle::wrap(*x);
+        }
+    }
+    center
+}
+
+/// A mask of periodic coordinates read at `joint`: false beyond its end.
+fn mask_at(mask: &[bool], joint: usize) -> bool {
+    mask.get(joint).copied().unwrap_or(false)
 }
 
 /// What kind of value the task function has.
@@ -185,6 +214,13 @@ where
         &self,
         q: &OVector<f64, Self::Dof>,
     ) -> Result<OMatrix<f64, Self::Task, Self::Dof>, SolveError>;
+
+    /// Whether f is 2π-periodic in joint `joint` (a revolute joint), so that differences may be
+    /// taken at the reduced angle; false by default (nothing is known of a closure).
+    fn periodic(&self, joint: usize) -> bool {
+        let _ = joint;
+        false
+    }
 }
 
 /// A task whose value is a coordinate vector x = f(q), given as a closure; J by central
@@ -194,6 +230,7 @@ pub struct VectorTask<N, M, F> {
     n: N,
     m: M,
     f: F,
+    periodic: Vec<bool>,
 }
 
 impl<N: Dim, M: Dim, F> VectorTask<N, M, F>
@@ -203,7 +240,15 @@ where
 {
     /// The task x = f(q) with n joints and m coordinates (`U3, U2` or `Dyn(3), Dyn(2)`).
     pub fn new(n: N, m: M, f: F) -> Self {
-        VectorTask { n, m, f }
+        VectorTask { n, m, f, periodic: Vec::new() }
+    }
+
+    /// Declares which joints f is 2π-periodic in (the revolute ones, `true` per joint), so that
+    /// J is differenced at their reduced angles (see the module documentation).
+    #[must_use]
+    pub fn with_periodic_joints(mut self, periodic: &[bool]) -> Self {
+        self.periodic = periodic.to_vec();
+        self
     }
 
     fn eval(&self, q: &OVector<f64, N>) -> Result<OVector<f64, M>, SolveError> {
@@ -245,7 +290,11 @@ where
     }
 
     fn jacobian(&self, q: &OVector<f64, N>) -> Result<OMatrix<f64, M, N>, SolveError> {
-        vector_jacobian(self.n, self.m, q, |q| self.eval(q))
+        vector_jacobian(self.n, self.m, q, |i| self.periodic(i), |q| self.eval(q))
+    }
+
+    fn periodic(&self, joint: usize) -> bool {
+        mask_at(&self.periodic, joint)
     }
 }
 
@@ -259,6 +308,7 @@ pub struct PoseTask<N, M, F> {
     m: M,
     kind: TaskKind,
     f: F,
+    periodic: Vec<bool>,
 }
 
 impl<N: Dim, M: Dim, F> PoseTask<N, M, F>
@@ -269,13 +319,20 @@ where
     /// The full pose task (m must be 6): ẋ is the twist (v, ω).
     pub fn pose(n: N, m: M, f: F) -> Result<Self, SolveError> {
         super::check_len("the pose task", m.value(), 6)?;
-        Ok(PoseTask { n, m, kind: TaskKind::Pose, f })
+        Ok(PoseTask { n, m, kind: TaskKind::Pose, f, periodic: Vec::new() })
     }
 
     /// The orientation task (m must be 3): ẋ is ω; the closure's position is ignored.
     pub fn orientation(n: N, m: M, f: F) -> Result<Self, SolveError> {
         super::check_len("the orientation task", m.value(), 3)?;
-        Ok(PoseTask { n, m, kind: TaskKind::Orientation, f })
+        Ok(PoseTask { n, m, kind: TaskKind::Orientation, f, periodic: Vec::new() })
+    }
+
+    /// Declares which joints the pose is 2π-periodic in, as [`VectorTask::with_periodic_joints`].
+    #[must_use]
+    pub fn with_periodic_joints(mut self, periodic: &[bool]) -> Self {
+        self.periodic = periodic.to_vec();
+        self
     }
 
     fn eval(&self, q: &OVector<f64, N>) -> Result<(Vector3<f64>, Matrix3<f64>), SolveError> {
@@ -313,15 +370,21 @@ where
     }
 
     fn jacobian(&self, q: &OVector<f64, N>) -> Result<OMatrix<f64, M, N>, SolveError> {
-        pose_jacobian(self.n, self.m, self.kind, q, |q| self.eval(q))
+        pose_jacobian(self.n, self.m, self.kind, q, |i| self.periodic(i), |q| self.eval(q))
+    }
+
+    fn periodic(&self, joint: usize) -> bool {
+        mask_at(&self.periodic, joint)
     }
 }
 
-/// J = ∂f/∂q by central differences of a vector function.
+/// J = ∂f/∂q by central differences of a vector function, centred at the reduced angle of
+/// each coordinate `periodic` names.
 pub(crate) fn vector_jacobian<N: Dim, M: Dim>(
     n: N,
     m: M,
     q: &OVector<f64, N>,
+    periodic: impl Fn(usize) -> bool,
     f: impl Fn(&OVector<f64, N>) -> Result<OVector<f64, M>, SolveError>,
 ) -> Result<OMatrix<f64, M, N>, SolveError>
 where
@@ -329,15 +392,16 @@ where
 {
     super::check_len("q", q.len(), n.value())?;
     let mut j = OMatrix::<f64, M, N>::zeros_generic(m, n);
-    let mut qs = q.clone();
+    let center = fd_center(q, periodic);
+    let mut qs = center.clone();
     for i in 0..q.len() {
-        let h = fd_step(q[i], FD_STEP);
-        let (plus, minus) = (q[i] + h, q[i] - h);
+        let h = fd_step(center[i], FD_STEP);
+        let (plus, minus) = (center[i] + h, center[i] - h);
         qs[i] = plus;
         let fp = f(&qs)?;
         qs[i] = minus;
         let fm = f(&qs)?;
-        qs[i] = q[i];
+        qs[i] = center[i];
         super::check_len("f(q)", fp.len(), m.value())?;
         // Dividing by the representable step, not 2h, removes one rounding error.
         j.set_column(i, &((fp - fm) / (plus - minus)));
@@ -346,12 +410,14 @@ where
 }
 
 /// The geometric Jacobian (linear rows for a pose, then angular rows) by central differences
-/// of the tip pose: dp/dqᵢ and the vee of the skew part of (dR/dqᵢ)·Rᵀ.
+/// of the tip pose: dp/dqᵢ and the vee of the skew part of (dR/dqᵢ)·Rᵀ, centred at the reduced
+/// angle of each coordinate `periodic` names.
 pub(crate) fn pose_jacobian<N: Dim, M: Dim>(
     n: N,
     m: M,
     kind: TaskKind,
     q: &OVector<f64, N>,
+    periodic: impl Fn(usize) -> bool,
     f: impl Fn(&OVector<f64, N>) -> Result<(Vector3<f64>, Matrix3<f64>), SolveError>,
 ) -> Result<OMatrix<f64, M, N>, SolveError>
 where
@@ -360,17 +426,18 @@ where
     super::check_len("q", q.len(), n.value())?;
     let linear_rows = if kind == TaskKind::Pose { 3 } else { 0 };
     super::check_len("the task", m.value(), linear_rows + 3)?;
-    let (_, r0) = f(q)?;
+    let center = fd_center(q, periodic);
+    let (_, r0) = f(&center)?;
     let mut j = OMatrix::<f64, M, N>::zeros_generic(m, n);
-    let mut qs = q.clone();
+    let mut qs = center.clone();
     for i in 0..q.len() {
-        let h = fd_step(q[i], FD_STEP);
-        let (plus, minus) = (q[i] + h, q[i] - h);
+        let h = fd_step(center[i], FD_STEP);
+        let (plus, minus) = (center[i] + h, center[i] - h);
         qs[i] = plus;
         let (pp, rp) = f(&qs)?;
         qs[i] = minus;
         let (pm, rm) = f(&qs)?;
-        qs[i] = q[i];
+        qs[i] = center[i];
         let dh = plus - minus;
         if linear_rows == 3 {
             let v = (pp - pm) / dh;
@@ -395,18 +462,27 @@ where
     /// g(q).
     fn value(&self, q: &OVector<f64, N>) -> f64;
 
-    /// ∇g(q); by default central differences of [`ObjectiveFunction::value`].
+    /// Whether g is 2π-periodic in joint `joint`; false by default (see
+    /// [`TaskFunction::periodic`]).
+    fn periodic(&self, joint: usize) -> bool {
+        let _ = joint;
+        false
+    }
+
+    /// ∇g(q); by default central differences of [`ObjectiveFunction::value`], centred at the
+    /// reduced angle of each periodic joint.
     fn gradient(&self, q: &OVector<f64, N>) -> OVector<f64, N> {
         let mut grad = q.clone();
-        let mut qs = q.clone();
+        let center = fd_center(q, |i| self.periodic(i));
+        let mut qs = center.clone();
         for i in 0..q.len() {
-            let h = fd_step(q[i], FD_STEP);
-            let (plus, minus) = (q[i] + h, q[i] - h);
+            let h = fd_step(center[i], FD_STEP);
+            let (plus, minus) = (center[i] + h, center[i] - h);
             qs[i] = plus;
             let gp = self.value(&qs);
             qs[i] = minus;
             let gm = self.value(&qs);
-            qs[i] = q[i];
+            qs[i] = center[i];
             grad[i] = (gp - gm) / (plus - minus);
         }
         grad
@@ -474,6 +550,24 @@ mod tests {
         );
         // Central differences with h ≈ 6e-6: truncation and rounding both ≈ 1e-11.
         assert!((j - exact).abs().max() < 1e-9);
+    }
+
+    /// See: issue #14, defect 5. A closure declared periodic in its joints is differenced at
+    /// the reduced angle: J at q1 = 1e8 … 1e20 is J at q1 reduced by hand (to the ~1e-10 that an
+    /// ulp of π in the centre becomes after one difference); undeclared, the step is relative
+    /// to |q1| and J is meaningless there.
+    #[test]
+    fn periodic_joints_are_differenced_at_the_reduced_angle() {
+        let task = VectorTask::new(U3, U2, planar3r).with_periodic_joints(&[true; 3]);
+        assert!(task.periodic(0) && !task.periodic(3));
+        let plain = VectorTask::new(U3, U2, planar3r);
+        for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
+            let hand = task.jacobian(&Vector3::new(reduced, 0.7, 0.1)).unwrap();
+            let big = task.jacobian(&Vector3::new(q1, 0.7, 0.1)).unwrap();
+            assert!((big - hand).abs().max() < 1e-10, "q1 = {q1:e}");
+            let undeclared = plain.jacobian(&Vector3::new(q1, 0.7, 0.1));
+            assert!(undeclared.map_or(true, |j| (j - hand).abs().max() > 1e-3), "q1 = {q1:e}");
+        }
     }
 
     #[test]
