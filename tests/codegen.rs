@@ -117,6 +117,62 @@ equivalence!(planar6r_sin_sq_matches_the_interpreter, planar6r_sin_sq, 6, 2);
 equivalence!(planar7r_sin_sq_matches_the_interpreter, planar7r_sin_sq, 7, 2);
 equivalence!(planar8r_sin_sq_matches_the_interpreter, planar8r_sin_sq, 8, 2);
 
+/// x mod 2π in (−π, π] to 60 digits (mpmath), for the large-angle tests.
+const REDUCED_BY_HAND: [(f64, f64); 3] = [
+    (1e8, 1.942_695_134_504_014_460_018_551),
+    (1e12, -0.657_624_759_136_786_467_479_251_7),
+    (1e20, -0.701_352_157_715_345_382_194_963_6),
+];
+
+/// See: issue #14, defect 5. Generated code takes one `sin_cos` per joint of the joint value
+/// itself and builds angle sums by the addition formulas, so a joint that has turned many times
+/// loses nothing: with any one joint at 1e8, 1e12 or 1e20, every kernel gives what it gives with
+/// that joint reduced by hand, to rounding (the two sines differ by an ulp; q̇ amplifies that
+/// by cond(J_e), below 1e2 at this configuration).
+macro_rules! large_angles {
+    ($test:ident, $module:ident, $n:literal, $m:literal) => {
+        #[test]
+        fn $test() {
+            use generated::$module as solver;
+            let base: [f64; $n] =
+                std::array::from_fn(|i| [0.3, 0.7, -0.4, 0.5, 1.1, -0.8, 0.2, 0.6][i]);
+            let xdot: [f64; $m] = std::array::from_fn(|i| [0.1, -0.2, 0.3][i]);
+            let max = |v: &[f64]| v.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+            for joint in 0..$n {
+                for (big, reduced) in REDUCED_BY_HAND {
+                    let (mut q, mut hand) = (base, base);
+                    q[joint] = big;
+                    hand[joint] = reduced;
+                    let what = |name: &str| format!("{name}, q{} = {big:e}", joint + 1);
+                    let (qd, det, bound) = solver::qdot_with_bound(&q, &xdot);
+                    let (qd_hand, det_hand, _) = solver::qdot_with_bound(&hand, &xdot);
+                    for i in 0..$n {
+                        check(&what("q̇"), qd[i], qd_hand[i], max(&qd_hand), 1e-13);
+                    }
+                    check(&what("det J_e"), det, det_hand, bound, 1e-14);
+                    let (je, je_hand) =
+                        (solver::extended_jacobian(&q), solver::extended_jacobian(&hand));
+                    let flat: Vec<f64> = je_hand.iter().flatten().copied().collect();
+                    for (a, b) in je.iter().flatten().zip(&flat) {
+                        check(&what("J_e"), *a, *b, max(&flat), 1e-14);
+                    }
+                    let (g, g_hand) = (solver::constraint(&q), solver::constraint(&hand));
+                    for (a, b) in g.iter().zip(&g_hand) {
+                        check(&what("G"), *a, *b, max(&flat), 1e-14);
+                    }
+                    check(&what("g"), solver::objective(&q), solver::objective(&hand), 1.0, 1e-14);
+                }
+            }
+        }
+    };
+}
+
+large_angles!(planar3r_sin_sq_keeps_large_angles, planar3r_sin_sq, 3, 2);
+large_angles!(planar3r_manipulability_keeps_large_angles, planar3r_manipulability, 3, 2);
+large_angles!(planar4r_sin_sq_keeps_large_angles, planar4r_sin_sq, 4, 2);
+large_angles!(wrist4_manipulability_keeps_large_angles, wrist4_manipulability, 4, 3);
+large_angles!(planar8r_sin_sq_keeps_large_angles, planar8r_sin_sq, 8, 2);
+
 #[test]
 fn safe_wrapper_rejects_singularities_and_non_finite_input() {
     use generated::planar3r_sin_sq::{qdot, Solver};

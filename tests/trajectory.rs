@@ -10,6 +10,7 @@
 
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
 
+use kinsym::angle::wrap;
 use kinsym::derivation::Derivation;
 use kinsym::expr::Graph;
 use kinsym::kinematics::Chain;
@@ -38,10 +39,6 @@ fn run(laws: &Laws, law: Law, path: &dyn Path, q0: &DVector<f64>, options: &Opti
 
 fn sci(values: &[f64]) -> String {
     values.iter().map(|v| format!("{v:.2e}")).collect::<Vec<_>>().join(", ")
-}
-
-fn wrap(x: f64) -> f64 {
-    x - TAU * (x / TAU).round()
 }
 
 /// The exact configuration on the branch q2 = q3 for a wrist point (unit links).

@@ -30,6 +30,19 @@ pub fn wrap(x: f64) -> f64 {
     }
 }
 
+/// [`wrap`] with the seam moved `tolerance` (≥ 0) past −π: an angle within `tolerance` above −π
+/// goes to the π side, so the range is (−π + tolerance, π + tolerance]. For points found in
+/// floating point (by Newton's method, or from a relation) that should print and merge as π
+/// whether they land a rounding error above or below it.
+pub fn wrap_past_seam(x: f64, tolerance: f64) -> f64 {
+    let y = wrap(x);
+    if y <= -PI + tolerance {
+        y + std::f64::consts::TAU
+    } else {
+        y
+    }
+}
+
 /// The angular distance |a − b| modulo 2π, in [0, π].
 pub fn distance(a: f64, b: f64) -> f64 {
     wrap(a - b).abs()
@@ -74,6 +87,14 @@ mod tests {
             assert!(y > -PI && y <= PI, "{y}");
         }
         assert!(wrap(f64::NAN).is_nan() && wrap(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn the_seam_can_be_moved_past_minus_pi() {
+        assert_eq!(wrap_past_seam(0.5, 1e-12), 0.5);
+        assert!((wrap_past_seam(PI + 5e-13, 1e-12) - (PI + 5e-13)).abs() < 1e-15);
+        assert!((wrap_past_seam(-PI + 5e-13, 1e-12) - (PI + 5e-13)).abs() < 1e-15);
+        assert!((wrap_past_seam(-PI + 1e-9, 1e-12) - (-PI + 1e-9)).abs() < 1e-15);
     }
 
     #[test]

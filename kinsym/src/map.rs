@@ -25,6 +25,7 @@ use std::f64::consts::PI;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
+use crate::angle::wrap;
 use crate::derivation::Derivation;
 use crate::eval::{Bindings, Tape};
 use crate::expr::{ExprId, Graph, SymbolId};
@@ -306,15 +307,6 @@ impl PlanarArm {
         // e^{i(q1+q2+q3)} c = e^{iφ}|c|·e^{i arg c}: the orientation of the last link.
         let q3 = phi - q1 - q2;
         Some([q1, q2, q3])
-    }
-}
-
-fn wrap(x: f64) -> f64 {
-    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
-    if y <= -PI {
-        y + 2.0 * PI
-    } else {
-        y
     }
 }
 

@@ -1289,16 +1289,7 @@ fn branch_crossings(
             let mut qv = vec![0.0; vars.n_angles()];
             qv[free as usize] = q;
             rel.complete(&mut qv);
-            let wrap = |x: f64| {
-                if x > -std::f64::consts::PI && x <= std::f64::consts::PI {
-                    return x;
-                }
-                let mut y = x.rem_euclid(2.0 * std::f64::consts::PI);
-                if y > std::f64::consts::PI + 1e-12 {
-                    y -= 2.0 * std::f64::consts::PI;
-                }
-                y
-            };
+            let wrap = |x: f64| crate::angle::wrap_past_seam(x, 1e-12);
             let mut idx = vec![(free, q), (rel.target, wrap(qv[rel.target as usize]))];
             idx.sort_by_key(|p| p.0);
             let named: Vec<(String, f64)> = idx
@@ -1350,14 +1341,7 @@ fn torus_crossings(
         let v = [grid[k][r][c], grid[k][r][c + 1], grid[k][r + 1][c], grid[k][r + 1][c + 1]];
         v.iter().any(|x| *x > 0.0) && v.iter().any(|x| *x <= 0.0)
     };
-    let wrap = |x: f64| {
-        let y = (x + PI).rem_euclid(2.0 * PI) - PI;
-        if y <= -PI + 1e-12 {
-            y + 2.0 * PI
-        } else {
-            y
-        }
-    };
+    let wrap = |x: f64| crate::angle::wrap_past_seam(x, 1e-12);
     let mut points: Vec<((f64, f64), Vec<String>)> = Vec::new();
     for i in 0..forms.len() {
         for j in i + 1..forms.len() {
@@ -1399,11 +1383,8 @@ fn torus_crossings(
                     let p = (wrap(x), wrap(y));
                     let names = [forms[i].0.clone(), forms[j].0.clone()];
                     let same = |q: &(f64, f64)| {
-                        let dist = |s: f64, t: f64| {
-                            let e = (s - t).rem_euclid(2.0 * PI);
-                            e.min(2.0 * PI - e)
-                        };
-                        dist(q.0, p.0) < 1e-7 && dist(q.1, p.1) < 1e-7
+                        use crate::angle::distance;
+                        distance(q.0, p.0) < 1e-7 && distance(q.1, p.1) < 1e-7
                     };
                     match points.iter_mut().find(|(q, _)| same(q)) {
                         Some((_, list)) => {

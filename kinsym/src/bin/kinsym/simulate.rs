@@ -341,9 +341,6 @@ fn crossing_warnings(
     };
     let joint_index =
         |name: &str| name.strip_prefix('q').and_then(|k| k.parse::<usize>().ok()).map(|k| k - 1);
-    let wrap = |a: f64| {
-        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-    };
     let mut warnings = Vec::new();
     for o in outcomes {
         let Ok(run) = &o.run else { continue };
@@ -353,7 +350,9 @@ fn crossing_warnings(
             let near = run.samples.iter().map(|s| {
                 coords
                     .iter()
-                    .map(|&(i, v)| s.q.get(i).map_or(f64::INFINITY, |&x| wrap(x - v).abs()))
+                    .map(|&(i, v)| {
+                        s.q.get(i).map_or(f64::INFINITY, |&x| kinsym::angle::distance(x, v))
+                    })
                     .fold(0.0, f64::max)
             });
             let closest = near.fold(f64::INFINITY, f64::min);
