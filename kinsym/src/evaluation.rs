@@ -177,6 +177,33 @@ impl Evaluator {
     }
 }
 
+/// The law every other q̇ of [`Evaluation::qdot`] is measured against.
+pub const REFERENCE_LAW: &str = "extended_jacobian";
+
+/// How [`REFERENCE_LAW`] is computed, for the output.
+const REFERENCE_METHOD: &str =
+    "(4.3): J_e q̇ = [ẋ; 0] solved by LU with full pivoting (backward stable)";
+
+impl Evaluation {
+    /// ‖q̇ − q̇_ref‖∞ / ‖q̇_ref‖∞ of every other law against [`REFERENCE_LAW`], where both have
+    /// a velocity.
+    pub fn deviations(&self) -> BTreeMap<&'static str, f64> {
+        let Some(Ok(reference)) = self.qdot.get(REFERENCE_LAW) else {
+            return BTreeMap::new();
+        };
+        let scale = reference.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        self.qdot
+            .iter()
+            .filter(|(law, _)| **law != REFERENCE_LAW)
+            .filter_map(|(law, v)| {
+                let v = v.as_ref().ok()?;
+                let worst = v.iter().zip(reference).fold(0.0f64, |s, (a, b)| s.max((a - b).abs()));
+                Some((*law, if scale > 0.0 { worst / scale } else { worst }))
+            })
+            .collect()
+    }
+}
+
 fn rows(m: &DMatrix<f64>) -> Value {
     Value::Array(
         (0..m.nrows()).map(|i| json!(m.row(i).iter().copied().collect::<Vec<f64>>())).collect(),
@@ -187,7 +214,9 @@ impl Evaluation {
     /// The JSON object of `kinsym eval`: keys `q`, `xdot`, `f` (absent for spatial tasks), `J`,
     /// `nJ` (r = 1) or `Z` (r > 1, n×r rows), `g`, `grad_g`, `G` (a number for r = 1, else an
     /// array), `dG` (a row for r = 1, else rows), `Je`, `det_Je`, `det_JJt`, and `qdot` (an object
-    /// with the velocity of each law, or `null` with the reason under `qdot_errors`).
+    /// with the velocity of each law, or `null` with the reason under `qdot_errors`),
+    /// `qdot_reference` (which law the others are measured against, and how it is computed) and
+    /// `qdot_deviation` (each other law's ‖q̇ − q̇_ref‖∞ / ‖q̇_ref‖∞, when both exist).
     pub fn to_json(&self) -> Value {
         let mut obj = serde_json::Map::new();
         obj.insert("q".into(), json!(self.q));
@@ -233,9 +262,28 @@ impl Evaluation {
         if !errors.is_empty() {
             obj.insert("qdot_errors".into(), Value::Object(errors));
         }
+        obj.insert(
+            "qdot_reference".into(),
+            json!({ "law": REFERENCE_LAW, "method": REFERENCE_METHOD }),
+        );
+        let deviation = self.deviations();
+        if !deviation.is_empty() {
+            obj.insert("qdot_deviation".into(), json!(deviation));
+        }
         Value::Object(obj)
     }
 }
+
+/// q̇ of the planar arm with links 1e6, 1, 1e-6 under sin_sq(2,3) at q = (0.3, 0.7, −0.4),
+/// ẋ = (0.1, −0.2), to 20 digits, for tests: J_e = [J; ∂G/∂q] with ∂G/∂q by mpmath's `diff`,
+/// solved by LU at 60 digits (n_J as the cross product of J's rows; q̇ does not depend on its
+/// scale).
+#[cfg(test)]
+pub(crate) const BADLY_SCALED_QDOT: [f64; 3] = [
+    -1.773_685_093_684_020_846_6e-7,
+    -0.056_548_379_705_545_830_858,
+    -0.034_563_372_552_831_197_877,
+];
 
 #[cfg(test)]
 mod tests {
@@ -256,6 +304,32 @@ mod tests {
             // A few roundings of unit-sized trigonometric terms.
             assert!((x - y).abs() <= 2e-15 * scale, "{what}: {a:?} vs {b:?}");
         }
+    }
+
+    /// See: issue #14, defect 6. Both laws of `eval` agree with the 60-digit q̇ on a badly
+    /// scaled arm to 1e-12 relative (κ of J_e with unit rows is modest here; the f64 inputs
+    /// differ from the decimal ones by ~1e-17); the generalised-inverse law was off by 3.8e-5,
+    /// its J⁺ = Jᵀ(JJᵀ)⁻¹ squaring J's condition number.
+    #[test]
+    fn badly_scaled_arms_keep_both_laws_accurate() {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, "planar:1e6,1,1e-6").unwrap();
+        let model = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let ev = Evaluator::new(&g, &d, &[]).unwrap();
+        let e = ev.at(&[0.3, 0.7, -0.4], &[0.1, -0.2]).unwrap();
+        let scale = BADLY_SCALED_QDOT.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for law in ["extended_jacobian", "generalized_inverse"] {
+            let v = e.qdot[law].as_ref().unwrap();
+            for (a, b) in v.iter().zip(BADLY_SCALED_QDOT) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{law}: {v:?}");
+            }
+        }
+        // The output names the reference and how far the other law is from it.
+        let json = e.to_json();
+        assert_eq!(json["qdot_reference"]["law"], "extended_jacobian");
+        let deviation = json["qdot_deviation"]["generalized_inverse"].as_f64().unwrap();
+        assert!(deviation < 1e-12, "{deviation:e}");
     }
 
     /// See: issue #14, defect 5. G does not depend on q1, and every quantity at q1 = 1e8, 1e12

@@ -172,7 +172,8 @@ fn rows() -> Vec<Row> {
         row("no redundancy", &["derive", "--robot", "planar3r", "--task", "planar-pose", "--objective", OBJ], &[], "no redundancy"),
         // Numbers on the command line.
         row("eval where the objective leaves its domain", &["eval", "--robot", "planar3r", "--objective", "sqrt(q3)", "--at", "0.3,0.7,-0.4"], &[], "is not finite there (NaN or ±inf"),
-        row("eval where the kinematics overflow", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "1e308,1e308,1e308"], &[], "--at 1e308,1e308,1e308: "),
+        // Angles of any size are valid (reduced before use, issue #14), so overflow comes from lengths.
+        row("eval where the kinematics overflow", &["eval", "--robot", "planar:1e308,1e308,1e308", "--objective", OBJ, "--at", "0.1,0.2,0.3"], &[], "--at 0.1,0.2,0.3: "),
         row("NaN joint value", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,NaN,0.3"], &[], "--at: 'NaN' is not finite"),
         row("infinite task velocity", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--xdot", "inf,0"], &[], "--xdot: 'inf' is not finite"),
         row("wrong joint count", &["eval", "--robot", "planar3r", "--objective", OBJ, "--at", "0.1,0.2"], &[], "the robot has 3 joints, got 2 values"),

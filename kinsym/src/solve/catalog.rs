@@ -268,6 +268,28 @@ mod tests {
         assert!(laws.clone().with_relations(&g, &d, &[], &[]).is_err());
     }
 
+    /// See: issue #14, defect 6. The symbolic laws of `simulate` agree with the 60-digit q̇ of
+    /// the badly scaled arm (links 1e6, 1, 1e-6) to 1e-12 relative; the generalised-inverse law
+    /// was 4.7e-11 off (J⁺ẋ by the SVD of J, unequilibrated).
+    #[test]
+    fn badly_scaled_arms_keep_the_symbolic_laws_accurate() {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, "planar:1e6,1,1e-6").unwrap();
+        let model = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let laws = Laws::new(&g, &d, &[]).unwrap();
+        let expected = crate::evaluation::BADLY_SCALED_QDOT;
+        let scale = expected.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for law in [Law::ExtendedJacobian, Law::GeneralizedInverse] {
+            let solver = laws.build(law, &LawSettings::default()).unwrap();
+            let q = DVector::from_vec(vec![0.3, 0.7, -0.4]);
+            let v = solver.qdot(&q, &DVector::from_vec(vec![0.1, -0.2])).unwrap();
+            for (a, b) in v.iter().zip(expected) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{}: {v}", law.name());
+            }
+        }
+    }
+
     /// See: issue #14, defect 5. Every law, including those that difference the compiled
     /// kinematics (J) and g (∂G/∂q), gives at q1 = 1e8, 1e12 and 1e20 the q̇ it gives at q1
     /// reduced by hand; before, the step grew with |q1| (6e14 rad at 1e20). The reduced angle

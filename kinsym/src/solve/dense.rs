@@ -55,11 +55,10 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     }
 }
 
-/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n). J is first
-/// scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J of
-/// entries 1e150 or 1e-160 neither overflows nor underflows; the kinematic test is
-/// σ_min ≤ 3·10⁻⁷ ‖J‖_F, which the scaling leaves unchanged.
-pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
+/// J scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J
+/// of entries 1e150 or 1e-160 neither overflows nor underflows, with the scale; fails with the
+/// kinematic test σ_min ≤ 3·10⁻⁷ ‖J‖_F, which the scaling leaves unchanged.
+fn scaled_full_rank(j: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64), SolveError> {
     let (m, n) = j.shape();
     if m == 0 || m >= n {
         return Err(SolveError::Dimension(format!(
@@ -78,9 +77,28 @@ pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
     if sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm() {
         return Err(SolveError::Kinematic { sigma_min: sigma_min * scale });
     }
-    let jjt = &scaled * scaled.transpose();
-    let inv = jjt.try_inverse().ok_or(SolveError::Kinematic { sigma_min: sigma_min * scale })?;
-    let pinv = scaled.transpose() * inv / scale;
+    Ok((scaled, scale))
+}
+
+/// A⁺ = V Σ⁻¹ Uᵀ for a full-rank A with fewer rows than columns, from its SVD; forming AAᵀ
+/// instead would square A's condition number.
+fn svd_pseudo_inverse(a: DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
+    let svd = a.svd(true, true);
+    let (Some(u), Some(v_t)) = (&svd.u, &svd.v_t) else {
+        return Err(SolveError::Dimension("the SVD of J lacks its vectors".into()));
+    };
+    let mut sigma_inv_ut = u.transpose();
+    for (mut row, &sigma) in sigma_inv_ut.row_iter_mut().zip(svd.singular_values.iter()) {
+        row /= sigma;
+    }
+    Ok(v_t.transpose() * sigma_inv_ut)
+}
+
+/// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n), computed as
+/// V Σ⁻¹ Uᵀ from the SVD of J scaled to entries of order 1 (see [`scaled_full_rank`]).
+pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
+    let (scaled, scale) = scaled_full_rank(j)?;
+    let pinv = svd_pseudo_inverse(scaled)? / scale;
     if pinv.iter().all(|x| x.is_finite()) {
         Ok(pinv)
     } else {
@@ -88,9 +106,65 @@ pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
     }
 }
 
-/// (5.2)–(5.3) generalised to r ≥ 1: q̇ = J⁺ẋ − Z (∂G Z)⁻¹ ∂G J⁺ẋ, where Z (n×r) spans the null
-/// space of J and ∂G is r×n. For r = 1 this is J⁺ẋ − v·n_J with
-/// v = (∂G·J⁺ẋ)/(∂G·n_J).
+/// A particular solution y of J y = ẋ (J m×n of full rank, m < n) that keeps its digits
+/// whatever the scales of J's columns: y = D (JD)⁺ ẋ, with D the powers of two (exact) that
+/// bring every nonzero column of J to a norm in [1, 2). It is J⁺ẋ when the columns have equal
+/// norms; (5.2)–(5.3) give the same q̇ for any particular solution, but J⁺ẋ itself is accurate
+/// only to κ(J)·ε relative to its largest entry, so on a planar arm with links 1e6, 1, 1e-6 the
+/// small joint velocities of the long link lost five digits.
+fn particular_solution(j: &DMatrix<f64>, xdot: &DVector<f64>) -> Result<DVector<f64>, SolveError> {
+    let column_scale: Vec<f64> = j
+        .column_iter()
+        .map(|c| {
+            let norm = c.norm();
+            if norm > 0.0 && norm.is_finite() {
+                2f64.powi(-(norm.log2().floor() as i32).clamp(-1000, 1000))
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut jd = j.clone();
+    for (mut column, &d) in jd.column_iter_mut().zip(&column_scale) {
+        column *= d;
+    }
+    let mut y = svd_pseudo_inverse(jd)? * xdot;
+    for (yi, &d) in y.iter_mut().zip(&column_scale) {
+        *yi *= d;
+    }
+    Ok(y)
+}
+
+/// q̇ with J q̇ = ẋ and ∂G q̇ = `rows` by (5.2)–(5.3) on the null-space basis `basis` (n×r):
+/// q̇ = y + B (∂G B)⁻¹ (rows − ∂G y) with y the [`particular_solution`], then one step of
+/// iterative refinement. The split into a particular solution and a null-space part loses
+/// digits when the basis is badly scaled (on links 1e6, 1, 1e-6 the entries of n_J span 12
+/// orders, and q̇ came out 1.8e-10 off), and solving the same way for the residual of
+/// [J; ∂G] q̇ = [ẋ; rows] recovers them (to 1e-16 there). `singular` is the error for a
+/// singular ∂G·B.
+pub(crate) fn generalized_inverse_solve(
+    j: &DMatrix<f64>,
+    basis: &DMatrix<f64>,
+    dg: &DMatrix<f64>,
+    xdot: &DVector<f64>,
+    rows: &DVector<f64>,
+    singular: impl Fn() -> SolveError,
+) -> Result<DVector<f64>, SolveError> {
+    let lu = (dg * basis).lu(); // r×r; ∂G·n_J for r = 1, the denominator of (5.3)
+    let solve = |a: &DVector<f64>, b: &DVector<f64>| -> Result<DVector<f64>, SolveError> {
+        let y = particular_solution(j, a)?;
+        let v = lu.solve(&(b - dg * &y)).ok_or_else(&singular)?;
+        Ok(y + basis * v)
+    };
+    let first = solve(xdot, rows)?;
+    let correction = solve(&(xdot - j * &first), &(rows - dg * &first))?;
+    Ok(first + correction)
+}
+
+/// (5.2)–(5.3) generalised to r ≥ 1: q̇ = y − Z (∂G Z)⁻¹ ∂G y, where Z (n×r) spans the null
+/// space of J, ∂G is r×n and y is J⁺ẋ, or rather the column-equilibrated particular solution of
+/// [`particular_solution`], which gives the same q̇ without losing digits on badly scaled arms.
+/// For r = 1 this is y − v·n_J with v = (∂G·y)/(∂G·n_J).
 pub fn generalized_inverse_qdot(
     j: &DMatrix<f64>,
     z: &DMatrix<f64>,
@@ -118,8 +192,7 @@ pub fn generalized_inverse_qdot(
     if !xdot.iter().all(|x| x.is_finite()) {
         return Err(SolveError::NonFinite("ẋ"));
     }
-    let j_pinv = pseudo_inverse(j)?;
-    let y = &j_pinv * DVector::from_column_slice(xdot);
+    scaled_full_rank(j)?;
     let dgz = dg * z; // r×r; for r = 1 this is ∂G·n_J, the denominator of (5.3)
     let det = dgz.determinant();
     // |det(∂G·Z)| ≤ Π‖∂Gₖ‖·Π‖zₖ‖ (Cauchy–Binet and Hadamard): the scale of each factor's rows
@@ -145,9 +218,8 @@ pub fn generalized_inverse_qdot(
     if det.abs() <= SINGULAR_RELATIVE * bound {
         return Err(singular());
     }
-    let inv = dgz.try_inverse().ok_or_else(singular)?;
-    let v = inv * (dg * &y);
-    let qdot = y - z * v;
+    let x = DVector::from_column_slice(xdot);
+    let qdot = generalized_inverse_solve(j, z, dg, &x, &DVector::zeros(dg.nrows()), singular)?;
     if qdot.iter().all(|x| x.is_finite()) {
         Ok(qdot)
     } else {

@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector, U1};
 
+use super::dense::generalized_inverse_solve;
 use super::extended::classify;
 use super::linalg::{hadamard_ratio, is_singular, lu_solve_in_place};
 use super::{
@@ -286,34 +287,24 @@ impl GeneralizedInverse {
         check_finite(&e.null_space, "Z")?;
         check_regular(&e, self.ratio)?;
         let x = DVector::from_column_slice(xdot.as_slice());
-        let svd = e.jacobian.clone().svd(true, true);
-        let (u, v_t) = match (&svd.u, &svd.v_t) {
-            (Some(u), Some(v_t)) => (u, v_t),
-            _ => return Err(SolveError::Dimension("the SVD of J lacks its vectors".into())),
-        };
-        let mut y = u.tr_mul(&x);
-        for (yi, s) in y.iter_mut().zip(svd.singular_values.iter()) {
-            *yi /= s;
-        }
-        let particular = v_t.tr_mul(&y); // J⁺ẋ, (3.2)
-                                         // The null-space directions: n_J for r = 1, as in (5.2). For r > 1 the minor basis Z
-                                         // degenerates where the leading m×m minor of J vanishes although J_e is regular there
-                                         // (∂G·Z is then singular and loses digits nearby), so an orthonormal basis of null(J)
-                                         // is used instead: the null-space component Z·w does not depend on the basis.
+        // The null-space directions: n_J for r = 1, as in (5.2). For r > 1 the minor basis Z
+        // degenerates where the leading m×m minor of J vanishes although J_e is regular there
+        // (∂G·Z is then singular and loses digits nearby), so an orthonormal basis of null(J)
+        // is used instead: the null-space component Z·w does not depend on the basis.
         let basis = if e.null_space.ncols() == 1 {
             e.null_space.clone()
         } else {
             orthonormal_null_space(&e.jacobian)?
         };
-        let dgz = &e.constraint_grad * &basis; // r×r; ∂G·n_J for r = 1
-        let mut w = DVector::from_column_slice(rows) - &e.constraint_grad * &particular;
-        let mut a = dgz.clone();
-        let det = lu_solve_in_place(&mut a, &mut w);
-        if det == 0.0 {
-            return Err(SolveError::Algorithmic { det: e.det_je });
-        }
-        // (5.2): the null-space component is −v·n_J, v from (5.3).
-        let qdot = particular + &basis * w;
+        // (5.2)–(5.3) with a particular solution that stays accurate on badly scaled arms.
+        let qdot = generalized_inverse_solve(
+            &e.jacobian,
+            &basis,
+            &e.constraint_grad,
+            &x,
+            &DVector::from_column_slice(rows),
+            || SolveError::Algorithmic { det: e.det_je },
+        )?;
         if qdot.iter().all(|v| v.is_finite()) {
             Ok(to_output(q, &qdot))
         } else {
