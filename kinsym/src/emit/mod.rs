@@ -6,11 +6,15 @@
 //! taken forward, by a reverse sweep, or by a second sweep through the shared adjoints of ∇g —
 //! so that the hot function is a fixed sequence of arithmetic with one `sin_cos` per joint.
 //! Every combination, and for J the raw DAG against the display form (angle sums contracted,
-//! common factors out), is lowered, and the cheapest program is kept. [`emit_rust`] turns the kernels into a module (tokens built with
+//! common factors out), is lowered; for q̇ the cheapest candidate that is accurate on the robot
+//! at hand is kept ([`QdotChoice`], `choice.rs`), elsewhere the cheapest program. [`emit_rust`] turns the kernels into a module (tokens built with
 //! `quote`, formatted by `prettyplease`) with a safe `Solver` wrapper; the build script of
 //! `generated/`, `kinsym emit` and `#[derive(Solver)]` all go through it.
 
+mod choice;
 mod rust;
+
+pub use choice::{Accuracy, Candidate, GradientForm, QdotChoice, QdotForm, BOUND_FACTOR};
 
 use crate::kinematics::error::Line;
 use std::fmt::Write as _;
@@ -125,6 +129,8 @@ pub struct Kernels {
     pub constraint: Program,
     /// q → J_e, row by row.
     pub extended_jacobian: Program,
+    /// Every q̇ candidate, its cost and accuracy, and which one `qdot` is.
+    pub qdot_choice: QdotChoice,
 }
 
 /// The symbols `xdot1 … xdotm` standing for the task velocity.
@@ -383,11 +389,13 @@ impl Kernels {
             second_rows.extend(rows.entries);
             lets2.extend(rows.lets);
         }
-        let mut best: Option<Program> = None;
+        let mut built: Vec<choice::Built> = Vec::new();
         let mut best_je: Option<Program> = None;
-        for (dg_flat, lets) in
-            [(dg_forward, Vec::new()), (reverse_rows, lets), (second_rows, lets2.clone())]
-        {
+        for (gradient, dg_flat, lets) in [
+            (GradientForm::Forward, dg_forward, Vec::new()),
+            (GradientForm::Reverse, reverse_rows, lets),
+            (GradientForm::SecondOrder, second_rows, lets2.clone()),
+        ] {
             let dg: Vec<Vec<ExprId>> = dg_flat.chunks(n).map(<[ExprId]>::to_vec).collect();
             let je: Vec<Vec<ExprId>> = jac.iter().chain(&dg).cloned().collect();
             let je_flat: Vec<ExprId> = je.iter().flatten().copied().collect();
@@ -434,22 +442,24 @@ impl Kernels {
                 .into_iter()
                 .map(|num| graph.mul(&[num, det_inv]))
                 .collect();
-            let mut candidates = vec![cramer];
+            let mut candidates = vec![(QdotForm::Cramer, cramer)];
             if z.len() == 1 {
-                candidates.push(generalized_inverse_qdot(graph, &jac, &z, &dg_q, &xd_exprs));
+                let gi = generalized_inverse_qdot(graph, &jac, &z, &dg_q, &xd_exprs);
+                candidates.push((QdotForm::GeneralizedInverse, gi));
             }
-            for mut outputs in candidates {
+            for (form, mut outputs) in candidates {
                 outputs.push(det);
                 outputs.push(bound);
-                let p = cse::lower_with_lets(graph, vec![q.clone(), xd.clone()], &lets, &outputs)?;
-                if best.as_ref().is_none_or(|b| cost(&p) < cost(b)) {
-                    best = Some(p);
-                }
+                let program =
+                    cse::lower_with_lets(graph, vec![q.clone(), xd.clone()], &lets, &outputs)?;
+                built.push(choice::Built { form, gradient, program });
             }
         }
-        let qdot = best.ok_or_else(|| EmitError::Syntax("no q̇ program".into()))?;
         let extended_jacobian =
             best_je.ok_or_else(|| EmitError::Syntax("no J_e program".into()))?;
+        // The cheapest candidate whose q̇ matches a stable solve of J_e at sample points.
+        let (qdot, qdot_choice) = choice::choose(built, &extended_jacobian, n, m)
+            .ok_or_else(|| EmitError::Syntax("no q̇ program".into()))?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
         let (_, mut constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
         let shared_constraint = cse::lower_with_lets(graph, qs.to_vec(), &sg.lets, &second_g)?;
@@ -464,6 +474,7 @@ impl Kernels {
             objective,
             constraint,
             extended_jacobian,
+            qdot_choice,
         })
     }
 
@@ -605,11 +616,14 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         Line(d.objective.source())
     );
     let qdot_doc = doc_lines(&format!(
-        "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0] — by Cramer's rule or by\n\
-         the generalised-inverse form (5.2)–(5.3), whichever is cheaper — and det J_e.\n\n\
+        "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0], and det J_e.\n\n\
+         Form: {} — {}\n\
+         (`kinsym emit --stats` lists every candidate, its cost and its error against a stable solve).\n\n\
          Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,\n\
          or use [`Solver`], which does.\n\n\
          Cost: {}.",
+        k.qdot_choice.winner().name(),
+        k.qdot_choice.reason(),
         k.qdot_op_count()
     ));
     let summary_doc = doc_lines(&summary);
@@ -787,6 +801,7 @@ pub fn stats(graph: &mut Graph, d: &Derivation) -> Result<String, EmitError> {
     let _ = writeln!(s, "objective:         {}", k.objective.op_count());
     let _ = writeln!(s, "constraint:        {}", k.constraint.op_count());
     let _ = writeln!(s, "extended_jacobian: {}", k.extended_jacobian.op_count());
+    s.push_str(&choice::describe(&k.qdot_choice, k.dof));
     Ok(s)
 }
 

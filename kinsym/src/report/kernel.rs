@@ -5,8 +5,10 @@ pub const SUMMARY: &str = "Extended-Jacobian solver `planar3r_sin_sq`: 3 joints,
 pub const DOF: usize = 3;
 /// The task dimension m.
 pub const TASK_DIM: usize = 2;
-/// Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0] — by Cramer's rule or by
-/// the generalised-inverse form (5.2)–(5.3), whichever is cheaper — and det J_e.
+/// Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0], and det J_e.
+///
+/// Form: Cramer's rule, ∂G/∂q by forward derivatives — the cheapest accurate candidate
+/// (`kinsym emit --stats` lists every candidate, its cost and its error against a stable solve).
 ///
 /// Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,
 /// or use [`Solver`], which does.
