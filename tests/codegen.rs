@@ -117,12 +117,9 @@ equivalence!(planar6r_sin_sq_matches_the_interpreter, planar6r_sin_sq, 6, 2);
 equivalence!(planar7r_sin_sq_matches_the_interpreter, planar7r_sin_sq, 7, 2);
 equivalence!(planar8r_sin_sq_matches_the_interpreter, planar8r_sin_sq, 8, 2);
 
-/// x mod 2π in (−π, π] to 60 digits (mpmath), for the large-angle tests.
-const REDUCED_BY_HAND: [(f64, f64); 3] = [
-    (1e8, 1.942_695_134_504_014_460_018_551),
-    (1e12, -0.657_624_759_136_786_467_479_251_7),
-    (1e20, -0.701_352_157_715_345_382_194_963_6),
-];
+/// x mod 2π in (−π, π], computed with 60 digits (mpmath) and rounded, for the large-angle tests.
+const REDUCED_BY_HAND: [(f64, f64); 3] =
+    [(1e8, 1.9426951345040144), (1e12, -0.6576247591367864), (1e20, -0.7013521577153454)];
 
 /// See: issue #14, defect 5. Generated code takes one `sin_cos` per joint of the joint value
 /// itself and builds angle sums by the addition formulas, so a joint that has turned many times

@@ -51,11 +51,8 @@ pub fn distance(a: f64, b: f64) -> f64 {
 /// Reference values x mod 2π in (−π, π] for tests, computed with 60 digits (mpmath:
 /// `x − 2π·floor(x/2π)`, minus 2π above π), independent of the sin/cos used by [`wrap`].
 #[cfg(test)]
-pub(crate) const REDUCED_BY_HAND: [(f64, f64); 3] = [
-    (1e8, 1.942_695_134_504_014_460_018_551),
-    (1e12, -0.657_624_759_136_786_467_479_251_7),
-    (1e20, -0.701_352_157_715_345_382_194_963_6),
-];
+pub(crate) const REDUCED_BY_HAND: [(f64, f64); 3] =
+    [(1e8, 1.9426951345040144), (1e12, -0.6576247591367864), (1e20, -0.7013521577153454)];
 
 #[cfg(test)]
 mod tests {

@@ -275,15 +275,12 @@ impl Evaluation {
 }
 
 /// q̇ of the planar arm with links 1e6, 1, 1e-6 under sin_sq(2,3) at q = (0.3, 0.7, −0.4),
-/// ẋ = (0.1, −0.2), to 20 digits, for tests: J_e = [J; ∂G/∂q] with ∂G/∂q by mpmath's `diff`,
-/// solved by LU at 60 digits (n_J as the cross product of J's rows; q̇ does not depend on its
-/// scale).
+/// ẋ = (0.1, −0.2), for tests: computed with 60 digits and rounded to f64, J_e = [J; ∂G/∂q]
+/// with ∂G/∂q by mpmath's `diff`, solved by LU (n_J as the cross product of J's rows; q̇ does
+/// not depend on its scale).
 #[cfg(test)]
-pub(crate) const BADLY_SCALED_QDOT: [f64; 3] = [
-    -1.773_685_093_684_020_846_6e-7,
-    -0.056_548_379_705_545_830_858,
-    -0.034_563_372_552_831_197_877,
-];
+pub(crate) const BADLY_SCALED_QDOT: [f64; 3] =
+    [-1.7736850936840208e-7, -0.05654837970554583, -0.0345633725528312];
 
 #[cfg(test)]
 mod tests {

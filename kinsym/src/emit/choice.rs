@@ -130,9 +130,10 @@ impl QdotChoice {
 /// scaling does not change that: it is Skeel's condition number that governs pivoted LU, and κ
 /// of the equilibrated matrix bounds it), so the reference is within that of the truth and a
 /// stable candidate within twice it. Cramer's rule and the cofactor sums add a few roundings per
-/// term on top; 100 covers that with margin (the stable forms stay below 0.05 of the bound on
-/// every preset), while an unstable form that squares a condition number misses it by orders
-/// of magnitude (the generalised-inverse form on links 1e6, 1, 1e-6: 1e8 times).
+/// term on top; 100 covers that with margin (every candidate stays below 0.02 of the bound on
+/// the presets and the generated specs), while a form that squares a condition number misses
+/// it by orders of magnitude (the generalised-inverse form on links 1e6, 1, 1e-6: error 2.7e-4,
+/// 2.4e3 times the bound).
 pub const BOUND_FACTOR: f64 = 100.0;
 
 /// Samples where κ exceeds this are skipped: near a singularity every form, and the reference,
