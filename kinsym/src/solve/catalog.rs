@@ -213,14 +213,18 @@ impl Laws {
                 Relations::Tape(tape) => {
                     let tape = tape.clone();
                     let r = tape.outputs();
+                    let periodic: Vec<bool> = (0..n).map(|i| tape.periodic(i)).collect();
                     let h = move |q: &DVector<f64>, out: &mut [f64]| {
                         if tape.eval_into(q.as_slice(), out).is_err() {
                             out.fill(f64::NAN);
                         }
                     };
                     Box::new(
-                        FunctionalConstraint::new(kin(), FnRelation::new(r, h))?
-                            .with_singular_ratio(ratio),
+                        FunctionalConstraint::new(
+                            kin(),
+                            FnRelation::new(r, h).with_periodic_joints(&periodic),
+                        )?
+                        .with_singular_ratio(ratio),
                     )
                 }
             },

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector};
 use super::extended::classify;
 use super::linalg::{det_in_place, hadamard_ratio, is_singular, lu_solve_in_place};
 use super::pinv::{check_inputs, finite_qdot};
-use super::task::{fd_step, FD_STEP};
+use super::task::{fd_center, fd_step, FD_STEP};
 use super::{
     check_finite, check_len, ConstrainedSolver, Regularity, SolveError, SolverAlloc, TaskFunction,
     VelocitySolver, DEFAULT_SINGULAR_RATIO,
@@ -29,20 +29,29 @@ where
     /// h(q), written to `out` (r values).
     fn eval(&self, q: &OVector<f64, N>, out: &mut [f64]);
 
-    /// ∂hₖ/∂qᵢ, written to `out` (r rows of n); by default central differences.
+    /// Whether every relation is 2π-periodic in joint `joint`; false by default (see
+    /// [`super::TaskFunction::periodic`]).
+    fn periodic(&self, joint: usize) -> bool {
+        let _ = joint;
+        false
+    }
+
+    /// ∂hₖ/∂qᵢ, written to `out` (r rows of n); by default central differences, centred at the
+    /// reduced angle of each periodic joint.
     fn gradient(&self, q: &OVector<f64, N>, out: &mut DMatrix<f64>) {
         let r = self.rows();
         let mut plus = vec![0.0; r];
         let mut minus = vec![0.0; r];
-        let mut qs = q.clone();
+        let center = fd_center(q, |i| self.periodic(i));
+        let mut qs = center.clone();
         for i in 0..q.len() {
-            let h = fd_step(q[i], FD_STEP);
-            let (a, b) = (q[i] + h, q[i] - h);
+            let h = fd_step(center[i], FD_STEP);
+            let (a, b) = (center[i] + h, center[i] - h);
             qs[i] = a;
             self.eval(&qs, &mut plus);
             qs[i] = b;
             self.eval(&qs, &mut minus);
-            qs[i] = q[i];
+            qs[i] = center[i];
             for k in 0..r {
                 out[(k, i)] = (plus[k] - minus[k]) / (a - b);
             }
@@ -87,12 +96,21 @@ where
 pub struct FnRelation<F> {
     rows: usize,
     f: F,
+    periodic: Vec<bool>,
 }
 
 impl<F> FnRelation<F> {
     /// `rows` relations computed by `f(q, out)`.
     pub fn new(rows: usize, f: F) -> Self {
-        FnRelation { rows, f }
+        FnRelation { rows, f, periodic: Vec::new() }
+    }
+
+    /// Declares which joints the relations are 2π-periodic in (`true` per joint), so that their
+    /// gradients are differenced at the reduced angles.
+    #[must_use]
+    pub fn with_periodic_joints(mut self, periodic: &[bool]) -> Self {
+        self.periodic = periodic.to_vec();
+        self
     }
 }
 
@@ -107,6 +125,10 @@ where
 
     fn eval(&self, q: &OVector<f64, N>, out: &mut [f64]) {
         (self.f)(q, out)
+    }
+
+    fn periodic(&self, joint: usize) -> bool {
+        self.periodic.get(joint).copied().unwrap_or(false)
     }
 }
 
@@ -284,6 +306,27 @@ mod tests {
     fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
         let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
         Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
+    }
+
+    /// See: issue #14, defect 5. A relation declared periodic is differenced at the reduced
+    /// angle: ∂h/∂q of h = sin(q1 + q2) at q1 = 1e8 … 1e20 is its value at q1 reduced by hand.
+    #[test]
+    fn periodic_relations_are_differenced_at_the_reduced_angle() {
+        let h = |q: &Vector3<f64>, out: &mut [f64]| out[0] = (q[0] + q[1]).sin();
+        let relation = FnRelation::new(1, h).with_periodic_joints(&[true, true, false]);
+        assert!(Relation::<U3>::periodic(&relation, 1) && !Relation::<U3>::periodic(&relation, 2));
+        let gradient = |q: Vector3<f64>| {
+            let mut out = DMatrix::zeros(1, 3);
+            relation.gradient(&q, &mut out);
+            out
+        };
+        for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
+            let (big, hand) =
+                (gradient(Vector3::new(q1, 0.7, 0.1)), gradient(Vector3::new(reduced, 0.7, 0.1)));
+            // One difference turns the ulp of π by which the centres may differ into ~1e-10.
+            assert!((big - &hand).abs().max() < 1e-10, "q1 = {q1:e}: {hand}");
+            assert!((hand[(0, 0)] - (reduced + 0.7).cos()).abs() < 1e-9);
+        }
     }
 
     #[test]
