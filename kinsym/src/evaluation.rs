@@ -177,6 +177,33 @@ impl Evaluator {
     }
 }
 
+/// The law every other q̇ of [`Evaluation::qdot`] is measured against.
+pub const REFERENCE_LAW: &str = "extended_jacobian";
+
+/// How [`REFERENCE_LAW`] is computed, for the output.
+const REFERENCE_METHOD: &str =
+    "(4.3): J_e q̇ = [ẋ; 0] solved by LU with full pivoting (backward stable)";
+
+impl Evaluation {
+    /// ‖q̇ − q̇_ref‖∞ / ‖q̇_ref‖∞ of every other law against [`REFERENCE_LAW`], where both have
+    /// a velocity.
+    pub fn deviations(&self) -> BTreeMap<&'static str, f64> {
+        let Some(Ok(reference)) = self.qdot.get(REFERENCE_LAW) else {
+            return BTreeMap::new();
+        };
+        let scale = reference.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        self.qdot
+            .iter()
+            .filter(|(law, _)| **law != REFERENCE_LAW)
+            .filter_map(|(law, v)| {
+                let v = v.as_ref().ok()?;
+                let worst = v.iter().zip(reference).fold(0.0f64, |s, (a, b)| s.max((a - b).abs()));
+                Some((*law, if scale > 0.0 { worst / scale } else { worst }))
+            })
+            .collect()
+    }
+}
+
 fn rows(m: &DMatrix<f64>) -> Value {
     Value::Array(
         (0..m.nrows()).map(|i| json!(m.row(i).iter().copied().collect::<Vec<f64>>())).collect(),
@@ -187,7 +214,9 @@ impl Evaluation {
     /// The JSON object of `kinsym eval`: keys `q`, `xdot`, `f` (absent for spatial tasks), `J`,
     /// `nJ` (r = 1) or `Z` (r > 1, n×r rows), `g`, `grad_g`, `G` (a number for r = 1, else an
     /// array), `dG` (a row for r = 1, else rows), `Je`, `det_Je`, `det_JJt`, and `qdot` (an object
-    /// with the velocity of each law, or `null` with the reason under `qdot_errors`).
+    /// with the velocity of each law, or `null` with the reason under `qdot_errors`),
+    /// `qdot_reference` (which law the others are measured against, and how it is computed) and
+    /// `qdot_deviation` (each other law's ‖q̇ − q̇_ref‖∞ / ‖q̇_ref‖∞, when both exist).
     pub fn to_json(&self) -> Value {
         let mut obj = serde_json::Map::new();
         obj.insert("q".into(), json!(self.q));
@@ -233,6 +262,96 @@ impl Evaluation {
         if !errors.is_empty() {
             obj.insert("qdot_errors".into(), Value::Object(errors));
         }
+        obj.insert(
+            "qdot_reference".into(),
+            json!({ "law": REFERENCE_LAW, "method": REFERENCE_METHOD }),
+        );
+        let deviation = self.deviations();
+        if !deviation.is_empty() {
+            obj.insert("qdot_deviation".into(), json!(deviation));
+        }
         Value::Object(obj)
+    }
+}
+
+/// q̇ of the planar arm with links 1e6, 1, 1e-6 under sin_sq(2,3) at q = (0.3, 0.7, −0.4),
+/// ẋ = (0.1, −0.2), for tests: computed with 60 digits and rounded to f64, J_e = [J; ∂G/∂q]
+/// with ∂G/∂q by mpmath's `diff`, solved by LU (n_J as the cross product of J's rows; q̇ does
+/// not depend on its scale).
+#[cfg(test)]
+pub(crate) const BADLY_SCALED_QDOT: [f64; 3] =
+    [-1.7736850936840208e-7, -0.05654837970554583, -0.0345633725528312];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Chain;
+    use crate::objective::Objective;
+
+    fn planar3r_sin_sq(graph: &mut Graph) -> Evaluator {
+        let (chain, task) = Chain::preset(graph, "planar3r").unwrap();
+        let model = chain.model(graph, task).unwrap();
+        let d = Derivation::new(graph, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        Evaluator::new(graph, &d, &[]).unwrap()
+    }
+
+    fn close(a: &[f64], b: &[f64], what: &str) {
+        let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for (x, y) in a.iter().zip(b) {
+            // A few roundings of unit-sized trigonometric terms.
+            assert!((x - y).abs() <= 2e-15 * scale, "{what}: {a:?} vs {b:?}");
+        }
+    }
+
+    /// See: issue #14, defect 6. Both laws of `eval` agree with the 60-digit q̇ on a badly
+    /// scaled arm to 1e-12 relative (κ of J_e with unit rows is modest here; the f64 inputs
+    /// differ from the decimal ones by ~1e-17); the generalised-inverse law was off by 3.8e-5,
+    /// its J⁺ = Jᵀ(JJᵀ)⁻¹ squaring J's condition number.
+    #[test]
+    fn badly_scaled_arms_keep_both_laws_accurate() {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, "planar:1e6,1,1e-6").unwrap();
+        let model = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let ev = Evaluator::new(&g, &d, &[]).unwrap();
+        let e = ev.at(&[0.3, 0.7, -0.4], &[0.1, -0.2]).unwrap();
+        let scale = BADLY_SCALED_QDOT.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for law in ["extended_jacobian", "generalized_inverse"] {
+            let v = e.qdot[law].as_ref().unwrap();
+            for (a, b) in v.iter().zip(BADLY_SCALED_QDOT) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{law}: {v:?}");
+            }
+        }
+        // The output names the reference and how far the other law is from it.
+        let json = e.to_json();
+        assert_eq!(json["qdot_reference"]["law"], "extended_jacobian");
+        let deviation = json["qdot_deviation"]["generalized_inverse"].as_f64().unwrap();
+        assert!(deviation < 1e-12, "{deviation:e}");
+    }
+
+    /// See: issue #14, defect 5. G does not depend on q1, and every quantity at q1 = 1e8, 1e12
+    /// and 1e20 equals its value at q1 reduced by hand (60 digits); before, G drifted from
+    /// −0.5347962282 (q1 = 0) to −0.53479622030 (1e8) and −0.5347396 (1e12), and q1 = 1e20
+    /// was a "kinematic singularity".
+    #[test]
+    fn large_joint_angles_keep_their_precision() {
+        let mut g = Graph::new();
+        let ev = planar3r_sin_sq(&mut g);
+        let xdot = [0.1, -0.2];
+        let at_zero = ev.at(&[0.0, 0.7, 0.1], &xdot).unwrap();
+        for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
+            let big = ev.at(&[q1, 0.7, 0.1], &xdot).unwrap();
+            let hand = ev.at(&[reduced, 0.7, 0.1], &xdot).unwrap();
+            close(&big.constraint, &at_zero.constraint, "G against q1 = 0");
+            close(&big.constraint, &hand.constraint, "G");
+            close(big.jacobian.as_slice(), hand.jacobian.as_slice(), "J");
+            close(big.extended_jacobian.as_slice(), hand.extended_jacobian.as_slice(), "J_e");
+            for law in ["extended_jacobian", "generalized_inverse"] {
+                let (Ok(a), Ok(b)) = (&big.qdot[law], &hand.qdot[law]) else {
+                    panic!("{law} at q1 = {q1:e}: {:?}", big.qdot[law]);
+                };
+                close(a, b, law);
+            }
+        }
     }
 }

@@ -11,6 +11,7 @@ use crate::rational::Form;
 use std::ops::{Add, Div, Mul, Sub};
 
 use super::*;
+use crate::angle::wrap;
 
 /// Complex numbers for the planar fibre (nalgebra's re-export of num-complex); the arithmetic
 /// is called as methods of the operator traits so that nested link expressions read left to
@@ -74,15 +75,6 @@ impl PlanarArm {
         // e^{i(q1+q2+q3)} c = e^{iφ}|c|·e^{i arg c}: the orientation of the last link.
         let q3 = phi - q1 - q2;
         Some([q1, q2, q3])
-    }
-}
-
-pub(super) fn wrap(x: f64) -> f64 {
-    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
-    if y <= -PI {
-        y + 2.0 * PI
-    } else {
-        y
     }
 }
 
