@@ -157,11 +157,24 @@ pub struct Branch {
 pub struct Crossing {
     /// The angles of G at the point, by name.
     pub q: Vec<(String, f64)>,
+    /// The joint of each entry of `q`, as an index into the derivation's joints (0-based).
+    pub joints: Vec<usize>,
     /// The names of the branches that meet there.
     pub branches: Vec<String>,
     /// Whether the point comes from exact roots (on a relation) or from a numeric search
     /// (over the whole torus, Newton-refined).
     pub exact: bool,
+}
+
+impl Crossing {
+    /// How far the configuration `q` (all joints) is from the crossing: the largest angular
+    /// distance over the crossing's joints ([`crate::angle::distance`]); infinite when `q` lacks
+    /// one of them.
+    pub fn distance(&self, q: &[f64]) -> f64 {
+        self.joints.iter().zip(&self.q).fold(0.0, |acc, (&j, (_, v))| {
+            acc.max(q.get(j).map_or(f64::INFINITY, |&x| crate::angle::distance(x, *v)))
+        })
+    }
 }
 
 /// The relation an analysis was restricted to.

@@ -4,7 +4,7 @@
 //! its own singular points. Without one, when G depends on two angles: a grid search over the
 //! torus refined by Newton's method.
 
-use crate::expr::Graph;
+use crate::expr::{Graph, SymbolId};
 use crate::poly::{self, Poly};
 use crate::rational::{Form, HalfAngle, HalfAngleFn, Relation};
 
@@ -16,6 +16,7 @@ use super::zeros::form_roots;
 pub(super) fn find(
     graph: &Graph,
     vars: &HalfAngle,
+    joints: &[SymbolId],
     g_on_relation: &HalfAngleFn,
     branches: &[Branch],
     relation: Option<RelationSubst>,
@@ -25,7 +26,7 @@ pub(super) fn find(
     let Some(RelationSubst { text, target, value }) = relation else {
         let forms: Vec<(String, Form)> =
             branches.iter().map(|b| (b.name.clone(), b.info.factor.form(na))).collect();
-        let crossings = match torus_crossings(graph, vars, &forms) {
+        let crossings = match torus_crossings(graph, vars, joints, &forms) {
             Some(found) => found,
             None => {
                 notes.push(
@@ -63,7 +64,8 @@ pub(super) fn find(
                 }
             }
             if on_g_zero && !on_branches.is_empty() {
-                crossings = branch_crossings(graph, vars, rel, &on_branches, &others, notes);
+                crossings =
+                    branch_crossings(graph, vars, joints, rel, &on_branches, &others, notes);
             }
         }
         None => notes.push(
@@ -93,6 +95,7 @@ pub(super) fn find(
 fn branch_crossings(
     graph: &Graph,
     vars: &HalfAngle,
+    joints: &[SymbolId],
     rel: &Relation,
     on: &[(String, Form)],
     others: &[(String, Form)],
@@ -174,13 +177,14 @@ fn branch_crossings(
             qv[free as usize] = q;
             rel.complete(&mut qv);
             let wrap = |x: f64| crate::angle::wrap_past_seam(x, 1e-12);
-            let mut idx = vec![(free, q), (rel.target, wrap(qv[rel.target as usize]))];
+            let mut idx = [(free, q), (rel.target, wrap(qv[rel.target as usize]))];
             idx.sort_by_key(|p| p.0);
             let named: Vec<(String, f64)> = idx
-                .into_iter()
-                .map(|(v, x)| (graph.symbol_name(vars.angles[v as usize]).to_owned(), x))
+                .iter()
+                .map(|&(v, x)| (graph.symbol_name(vars.angles[v as usize]).to_owned(), x))
                 .collect();
-            Crossing { q: named, branches, exact: true }
+            let joints = idx.iter().map(|&(v, _)| joint_index(joints, vars, v)).collect();
+            Crossing { q: named, joints, branches, exact: true }
         })
         .collect()
 }
@@ -192,6 +196,7 @@ fn branch_crossings(
 fn torus_crossings(
     graph: &Graph,
     vars: &HalfAngle,
+    joints: &[SymbolId],
     forms: &[(String, Form)],
 ) -> Option<Vec<Crossing>> {
     use std::f64::consts::PI;
@@ -275,6 +280,10 @@ fn torus_crossings(
             .into_iter()
             .map(|((x, y), branches)| Crossing {
                 q: vec![(na_name.clone(), x), (nb_name.clone(), y)],
+                joints: vec![
+                    joint_index(joints, vars, a as u32),
+                    joint_index(joints, vars, b as u32),
+                ],
                 branches,
                 exact: false,
             })
@@ -306,4 +315,11 @@ fn newton_pair(f: impl Fn(f64, f64) -> (f64, f64), seed: (f64, f64)) -> Option<(
         }
     }
     None
+}
+
+/// The joint (index into the derivation's joints) of half-angle variable `v`.
+fn joint_index(joints: &[SymbolId], vars: &HalfAngle, v: u32) -> usize {
+    let s = vars.angles[v as usize];
+    // The angles are drawn from the joints (`restrict`), so the search always succeeds.
+    joints.iter().position(|&j| j == s).unwrap_or(usize::MAX)
 }

@@ -153,6 +153,7 @@ pub fn analyse(
     let (relation, crossings) = crossings::find(
         graph,
         &inputs.vars,
+        &d.model.joints,
         &inputs.g,
         &g.branches,
         restricted.relation,

@@ -167,7 +167,8 @@ fn branches_and_torus_crossings_of_planar3r() {
     let names: Vec<&str> = gf.branches.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["q2 − q3", "q2 + q3", "P (degree 8)"]);
     assert!(notes.is_empty(), "{notes:?}");
-    let (on, found) = crossings::find(&g, &h.vars, &h.g, &gf.branches, None, &mut notes);
+    let (on, found) =
+        crossings::find(&g, &h.vars, &d.model.joints, &h.g, &gf.branches, None, &mut notes);
     assert!(on.is_none());
     assert!(!found.is_empty());
     for c in &found {
@@ -179,6 +180,12 @@ fn branches_and_torus_crossings_of_planar3r() {
         let d2 = (gq(q2 + step, q3) - gq(q2 - step, q3)) / (2.0 * step);
         let d3 = (gq(q2, q3 + step) - gq(q2, q3 - step)) / (2.0 * step);
         assert!(d2.abs() < 1e-6 && d3.abs() < 1e-6, "∇G at {:?} = ({d2}, {d3})", c.q);
+        // The crossing's joints are q2 and q3 (indices 1 and 2); its distance from a
+        // configuration is the largest angular distance over them, modulo 2π.
+        assert_eq!(c.joints, [1, 2]);
+        assert_eq!(c.distance(&[5.0, q2, q3]), 0.0);
+        let moved = [0.0, q2 + 0.1, q3 - 0.3 + std::f64::consts::TAU];
+        assert!((c.distance(&moved) - 0.3).abs() < 1e-12, "{}", c.distance(&moved));
     }
 }
 

@@ -249,22 +249,11 @@ fn crossing_warnings(
     else {
         return Vec::new();
     };
-    let joint_index =
-        |name: &str| name.strip_prefix('q').and_then(|k| k.parse::<usize>().ok()).map(|k| k - 1);
     let mut warnings = Vec::new();
     for o in outcomes {
         let Ok(run) = &o.run else { continue };
         for c in &analysis.crossings {
-            let coords: Vec<(usize, f64)> =
-                c.q.iter().filter_map(|(n, v)| Some((joint_index(n)?, *v))).collect();
-            let near = run.samples.iter().map(|s| {
-                coords
-                    .iter()
-                    .map(|&(i, v)| {
-                        s.q.get(i).map_or(f64::INFINITY, |&x| kinsym::angle::distance(x, v))
-                    })
-                    .fold(0.0, f64::max)
-            });
+            let near = run.samples.iter().map(|s| c.distance(s.q.as_slice()));
             let closest = near.fold(f64::INFINITY, f64::min);
             if closest < CROSSING_RADIUS {
                 let at: Vec<String> = c.q.iter().map(|(n, v)| format!("{n} = {v:.4}")).collect();
