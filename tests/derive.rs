@@ -31,6 +31,31 @@ struct PLANAR3R;
 #[kinsym(robot = "kinsym/robots/planar3r.toml", objective = "sin_sq(2,3)")]
 struct FromSpec;
 
+/// A generic struct: a lifetime, a bounded type parameter, a const parameter and a where
+/// clause (the impl once named the struct without its parameters, rustc's E0107 with the
+/// suggestion `struct F<T><T>`). The solver does not depend on them.
+#[derive(Solver)]
+#[kinsym(robot = "planar3r", objective = "sin_sq(2,3)")]
+struct Tagged<'a, T: Copy, const K: usize>
+where
+    T: Default,
+{
+    label: &'a str,
+    tags: [T; K],
+}
+
+#[test]
+fn a_generic_struct_derives_the_solver_for_every_parameter() {
+    let (q, xdot) = ([0.3, 0.7, -0.4], [0.1, -0.2]);
+    let arm = Tagged { label: "left", tags: [1u8; 2] };
+    assert_eq!((arm.label, arm.tags.len()), ("left", 2));
+    assert_eq!(Tagged::<'_, u8, 2>::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
+    assert_eq!(Tagged::<'_, f64, 0>::qdot(&q, &xdot), Planar3r::qdot(&q, &xdot));
+    assert_eq!(Tagged::<'_, u8, 2>::DOF, 3);
+    let solver = Tagged::<'_, i32, 1>::solver();
+    assert_eq!(solver.solve(&q, &xdot).ok(), Some(Planar3r::qdot(&q, &xdot).0));
+}
+
 #[test]
 fn raw_and_case_differing_names_derive_the_same_solver() {
     let (q, xdot) = ([0.3, 0.7, -0.4], [0.1, -0.2]);

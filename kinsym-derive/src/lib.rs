@@ -13,7 +13,8 @@
 //! `objective`, and optionally `task`, `base` and `tip`. The struct gets the generated solver's
 //! associated functions (`qdot`, `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
 //! `extended_jacobian`, `solver`), the same code `generated/`'s build script and `kinsym emit`
-//! produce. Every problem is a compile error at the offending attribute value. The generated
+//! produce. A generic struct gets them for every choice of its parameters (they read no field).
+//! Every problem is a compile error at the offending attribute value. The generated
 //! code uses `::kinsym::solve::SolveError`, so users depend on `kinsym` too.
 
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few
