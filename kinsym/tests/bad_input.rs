@@ -213,6 +213,9 @@ fn rows() -> Vec<Row> {
         Row { outputs: &["map.svg"], ..row("map resolution out of range", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "5", "--out", "map.svg"], &[], "--resolution must be between 10 and 2000") },
         Row { outputs: &["none/plot.svg"], ..row("simulate plot into a missing directory", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--law", "pseudoinverse", "--plot", "none/plot.svg"], &[], "--plot none/plot.svg: the directory none does not exist") },
         Row { outputs: &["plot.svg"], ..row("simulate that fails before plotting", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "circle:5,0,0.5", "--plot", "plot.svg"], &[], "not reached") },
+        Row { outputs: &["map.png"], ..row("map into a PNG file", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "map.png"], &[], "--out map.png: kinsym draws figures as SVG only, so the file name must end in .svg (it has '.png'); write map.svg") },
+        Row { outputs: &["map"], ..row("map into a file without extension", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "map"], &[], "--out map: kinsym draws figures as SVG only, so the file name must end in .svg (it has no extension)") },
+        Row { outputs: &["plot.PNG"], ..row("simulate plot into a PNG file", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--plot", "plot.PNG"], &[], "--plot plot.PNG: kinsym draws figures as SVG only, so the file name must end in .svg (it has '.PNG'); write plot.svg") },
         Row { outputs: &["f/report", "f/report/report.md"], ..row("paper into a file", &["paper", "--out", "f/report"], &[("f", "x")], "--out f/report: f is not a directory") },
     ]
 }

@@ -20,7 +20,7 @@ use crate::problem::{derive, parse_params, Problem};
 pub struct MapArgs {
     #[command(flatten)]
     pub problem: Problem,
-    /// The SVG file to write.
+    /// The SVG file to write (its name must end in .svg).
     #[arg(long, value_name = "FILE.svg", default_value = "kinsym-map.svg")]
     pub out: PathBuf,
     /// Grid points per axis (10…2000).
@@ -31,7 +31,7 @@ pub struct MapArgs {
 /// Runs `kinsym map`.
 pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     let start = Instant::now();
-    crate::output::check_file(&args.out, "--out", &[args.problem.robot.as_ref()])?;
+    crate::output::check_figure(&args.out, "--out", &[args.problem.robot.as_ref()])?;
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
     let params = parse_params(&graph, &d, args.problem.param.as_deref())?;

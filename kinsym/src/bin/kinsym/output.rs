@@ -51,6 +51,28 @@ pub fn check_file(path: &Path, flag: &str, inputs: &[&Path]) -> Result<()> {
     probe_directory(&parent_of(path), flag, path)
 }
 
+/// [`check_file`] for a figure, which kinsym draws as SVG: the name must end in `.svg` (in any
+/// case), so that a `--out map.png` is refused rather than filled with SVG text. Rendering
+/// bitmaps would need a font rasteriser and a font shipped with kinsym (plotters' bitmap
+/// backend cannot draw text without one); any SVG viewer or converter makes a PNG.
+pub fn check_figure(path: &Path, flag: &str, inputs: &[&Path]) -> Result<()> {
+    check_file(path, flag, inputs)?;
+    let extension = path.extension().map(|e| e.to_string_lossy().into_owned());
+    if extension.as_deref().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+        return Ok(());
+    }
+    let found = match &extension {
+        Some(e) => format!("'.{e}'"),
+        None => "no extension".to_owned(),
+    };
+    let suggestion = path.with_extension("svg");
+    bail!(
+        "{flag} {}: kinsym draws figures as SVG only, so the file name must end in .svg (it has {found}); write {} and convert it if you need a bitmap",
+        path.display(),
+        suggestion.display()
+    );
+}
+
 /// Fails unless `dir` is, or can be created as, a directory that accepts new files: it exists
 /// as a writable directory, or its nearest existing ancestor is one.
 pub fn check_directory(dir: &Path, flag: &str) -> Result<()> {

@@ -407,7 +407,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
         }
     }
     if let Some(file) = &args.plot {
-        crate::output::check_file(file, "--plot", &[args.problem.robot.as_ref()])?;
+        crate::output::check_figure(file, "--plot", &[args.problem.robot.as_ref()])?;
     }
     let mut graph = Graph::new();
     let p = &args.problem;
