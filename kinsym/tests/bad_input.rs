@@ -91,6 +91,20 @@ const URDF_INVERTED_LIMITS: &str = r#"<robot name="r"><link name="a"/><link name
 /// A revolute joint with a NaN lower limit.
 const URDF_NAN_LIMIT: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
 <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="nan" upper="0.2" effort="1" velocity="1"/></joint></robot>"#;
+/// A revolute joint with two `<limit>` elements (urdf-rs: `duplicate field 'limit'`, no place).
+const URDF_TWO_LIMITS: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+  <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  <limit lower="-2" upper="2" effort="1" velocity="1"/></joint></robot>"#;
+/// A `<limit>` without the velocity URDF 1.0 requires (urdf-rs: `missing field 'velocity'`).
+const URDF_LIMIT_WITHOUT_VELOCITY: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" effort="1"/></joint></robot>"#;
+/// An origin that is not three numbers (urdf-rs: `Wrong vector element count`, no joint).
+const URDF_BAD_ORIGIN: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1 0,5 0"/></joint></robot>"#;
+/// A limit that is not a number (urdf-rs: `invalid float literal`).
+const URDF_BAD_LIMIT: &str = r#"<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1 rad" effort="1" velocity="1"/></joint></robot>"#;
 /// A URDF whose only joint is fixed.
 const URDF_FIXED_ONLY: &str = r#"<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#;
 /// The `urdf` fuzzer's find: an attribute `:y` under a default namespace (a panic in urdf-rs's
@@ -148,6 +162,10 @@ fn rows() -> Vec<Row> {
         row("URDF mimic joint", &["derive", "--robot", "m.urdf", "--objective", OBJ], &[("m.urdf", URDF_MIMIC)], "joint 'j2' mimics joint 'j1': coupled (mimic) joints are not supported"),
         row("URDF limits lower above upper", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_INVERTED_LIMITS)], "joint 'j1': lower limit 1 is above upper limit 0.2"),
         row("URDF NaN limit", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_NAN_LIMIT)], "lower limit of joint 'j1' must be finite, found NaN"),
+        row("URDF joint with two limits", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_TWO_LIMITS)], "invalid urdf: line 4, column 3: joint 'j1' has a second <limit> (the first at line 3, column 3)"),
+        row("URDF limit without velocity", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_LIMIT_WITHOUT_VELOCITY)], "invalid urdf: line 2, column 69: <limit> of joint 'j1' has no velocity attribute"),
+        row("URDF origin that is not three numbers", &["derive", "--robot", "o.urdf", "--objective", OBJ], &[("o.urdf", URDF_BAD_ORIGIN)], "invalid urdf: line 2, column 69: <origin> of joint 'j1': xyz = '1 0,5 0' is not 3 numbers (found 2)"),
+        row("URDF limit that is not a number", &["derive", "--robot", "l.urdf", "--objective", OBJ], &[("l.urdf", URDF_BAD_LIMIT)], "invalid urdf: line 2, column 69: <limit> of joint 'j1': upper = '1 rad' is not a number"),
         row("URDF base and tip on a preset", &["derive", "--robot", "planar3r", "--base", "a", "--objective", OBJ], &[], "apply only to urdf robots"),
         // Objectives.
         Row { caret: true, ..row("objective divides by a literal zero", &["derive", "--robot", "planar3r", "--objective", "q2/(q3 - q3)"], &[], "division by zero") },

@@ -33,6 +33,17 @@ pub enum KinematicsError {
     /// The URDF text is not well-formed XML or not a valid URDF document.
     #[error("invalid urdf: {}", Line(.0))]
     Urdf(String),
+    /// The URDF document is invalid at a known place; the location is 1-based, the column
+    /// counted in characters, and the message names the joint or link.
+    #[error("invalid urdf: line {line}, column {column}: {}", Line(.message))]
+    UrdfAt {
+        /// The line of the offending element.
+        line: usize,
+        /// The column of the offending element's `<`.
+        column: usize,
+        /// What is wrong, e.g. `joint 'j1' has a second <limit> (the first at line 3, column 9)`.
+        message: String,
+    },
     /// A link name that the URDF does not define (as base, tip, or a joint's parent or child).
     #[error("unknown link '{}'{}", Line(.link), Context(.context))]
     UnknownLink {
@@ -222,6 +233,12 @@ impl KinematicsError {
             None => format!("joint '{this}' would not move the tip"),
         };
         KinematicsError::ZeroLength { link: index + 1, consequence }
+    }
+
+    /// A URDF error at byte offset `at` of `text`, located as line and column.
+    pub(crate) fn urdf_at(text: &str, at: usize, message: impl Into<String>) -> Self {
+        let (line, column) = line_column(text, at);
+        KinematicsError::UrdfAt { line, column, message: message.into() }
     }
 
     /// A spec error at byte offset `at` of `text`, located as line and column.

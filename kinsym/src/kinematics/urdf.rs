@@ -13,16 +13,19 @@
 //!
 //! Links that are not on the path (sensor mounts, other branches) are ignored, but the whole
 //! document must be a tree: unique joint names, known links, one parent per link, no cycles.
+//! The text is screened with quick-xml first (`screen`): for what urdf-rs cannot take, and for
+//! the line and column of what urdf-rs rejects without saying where.
 
 use rustc_hash::FxHashMap;
 
 use super::chain::{ChainBuilder, Joint};
-use super::error::line_column;
 use super::param::{snapped, snapped_angle};
 use super::transform::{Transform, Vec3};
 use super::{Chain, JointKind, KinematicsError};
 use crate::expr::Graph;
 use crate::number::Rational;
+
+mod screen;
 
 /// The tree structure of a URDF document: for each link, the index of its parent joint.
 struct Tree<'r> {
@@ -157,9 +160,11 @@ impl Chain {
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Chain, KinematicsError> {
-        check_prefixes(text)?;
-        let robot =
-            urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Urdf(e.to_string()))?;
+        screen::check(text)?;
+        // urdf-rs's schema errors have no place; the screen finds it, or urdf-rs's text stays.
+        let robot = urdf_rs::read_from_string(text).map_err(|e| {
+            screen::locate(text).unwrap_or_else(|| KinematicsError::Urdf(e.to_string()))
+        })?;
         let tree = Tree::new(&robot)?;
         let base = tree.base(base)?;
         let tip = tree.tip(&base, tip)?;
@@ -168,58 +173,6 @@ impl Chain {
             add_joint(graph, &mut builder, &robot.joints[index])?;
         }
         builder.finish(&robot.name, None)
-    }
-}
-
-/// The deepest element nesting accepted. A URDF nests a handful of levels (robot, link, visual,
-/// geometry, mesh); urdf-rs recurses once per level and overflowed its stack at ~12,000.
-const MAX_URDF_DEPTH: usize = 64;
-
-/// Rejects documents nested deeper than [`MAX_URDF_DEPTH`], and element and attribute names with an empty namespace prefix (`:name`), which XML
-/// namespaces forbid. urdf-rs's XML layer (RustyXML 0.3) accepts such an attribute under a
-/// default namespace and then panics when it writes the document back out for its own
-/// parser (a fuzzing find, `tests/data/fuzz/urdf-empty-prefix.urdf`). Text the tokenizer cannot
-/// read is left to urdf-rs, whose message says what is wrong.
-fn check_prefixes(text: &str) -> Result<(), KinematicsError> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(text);
-    let mut depth = 0usize;
-    loop {
-        let at = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
-        let tag = match reader.read_event() {
-            Ok(Event::Start(tag)) => {
-                depth += 1;
-                if depth > MAX_URDF_DEPTH {
-                    let (line, column) = line_column(text, at);
-                    return Err(KinematicsError::Urdf(format!(
-                        "line {line}, column {column}: elements nested more than {MAX_URDF_DEPTH} deep"
-                    )));
-                }
-                tag
-            }
-            Ok(Event::Empty(tag)) => tag,
-            Ok(Event::End(_)) => {
-                depth = depth.saturating_sub(1);
-                continue;
-            }
-            Ok(Event::Eof) | Err(_) => return Ok(()),
-            Ok(_) => continue,
-        };
-        let element = String::from_utf8_lossy(tag.name().as_ref()).into_owned();
-        let mut offending = element.starts_with(':').then(|| format!("element <{element}>"));
-        for attribute in tag.attributes().with_checks(false).flatten() {
-            let key = attribute.key.as_ref();
-            if offending.is_none() && key.starts_with(b":") {
-                let key = String::from_utf8_lossy(key);
-                offending = Some(format!("attribute '{key}' of <{element}>"));
-            }
-        }
-        if let Some(what) = offending {
-            let (line, column) = line_column(text, at);
-            return Err(KinematicsError::Urdf(format!(
-                "line {line}, column {column}: {what} has an empty namespace prefix"
-            )));
-        }
     }
 }
 
@@ -444,6 +397,81 @@ mod tests {
         insta::assert_snapshot!(error(&fixed_only, None, None), @"the chain has no revolute or prismatic joints");
         insta::assert_snapshot!(error(ARM7, None, None), @"several tip links below link 'world' (tool0, camera_link, fan_link); choose a tip link");
         insta::assert_snapshot!(error(ARM7, None, Some("tool0")), @"no error");
+    }
+
+    /// What urdf-rs rejects without a place (its serde errors) is located by the screen: the
+    /// message names the element and its joint or link, the line and column are those of the
+    /// element's `<` (found here by searching the one-line document).
+    #[test]
+    fn schema_errors_name_the_element_and_its_place() {
+        let limit = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
+        let one = |extra: &str| doc(&["a", "b"], &[("j1", "revolute", "a", "b", extra)]);
+        let head = r#"<robot name="t"><link name="a"/><link name="b"/>"#;
+        // (document, the offending element's text and which occurrence, the message after
+        // the place; `{first}` stands for the place of the first occurrence).
+        let cases = [
+            (one(&format!("{limit}{limit}")), "<limit", 1, "joint 'j1' has a second <limit> (the first at {first})"),
+            (one(r#"<limit lower="-1" upper="1" effort="1"/>"#), "<limit", 0, "<limit> of joint 'j1' has no velocity attribute"),
+            (one(r#"<limit lower="abc" upper="1" effort="1" velocity="1"/>"#), "<limit", 0, "<limit> of joint 'j1': lower = 'abc' is not a number"),
+            (one(r#"<origin xyz="1 a 0"/>"#), "<origin", 0, "<origin> of joint 'j1': xyz = '1 a 0' is not 3 numbers (found 2)"),
+            (one(r#"<mimic joint="j0" multiplier="2x"/>"#), "<mimic", 0, "<mimic> of joint 'j1': multiplier = '2x' is not a number"),
+            (doc(&["a", "b"], &[("j1", "hinge", "a", "b", "")]), "<joint", 0, "joint 'j1': type = 'hinge' is not a joint type (revolute, continuous, prismatic, fixed, floating, planar, spherical)"),
+            (format!(r#"{head}<joint name="j1" type="fixed"><child link="b"/></joint></robot>"#), "<joint", 0, "joint 'j1' has no <parent>"),
+            (format!(r#"{head}<joint type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#), "<joint", 0, "<joint> has no name attribute"),
+            (format!(r#"{head}<joint name="j1" type="fixed"><parent/><child link="b"/></joint></robot>"#), "<parent", 0, "<parent> of joint 'j1' has no link attribute"),
+            (format!(r#"{head}<link name="c"><visual><origin/></visual></link></robot>"#), "<visual", 0, "<visual> of link 'c' has no <geometry>"),
+            (format!(r#"{head}<link name="c"><inertial><mass value="1"/><mass value="2"/></inertial></link></robot>"#), "<mass", 1, "<inertial> of link 'c' has a second <mass> (the first at {first})"),
+            // URDF 1.2: a NaN limit is urdf-rs's error (before, kinsym's own, with the joint).
+            (one(r#"<limit lower="nan" upper="1"/>"#).replace(r#"name="t""#, r#"name="t" version="1.2""#), "<limit", 0, "<limit> of joint 'j1': lower = 'nan' is not a number"),
+        ];
+        for (text, marker, occurrence, message) in cases {
+            let place = |n: usize| {
+                let at = text.match_indices(marker).nth(n).map(|(i, _)| i).unwrap();
+                format!("line 1, column {}", at + 1)
+            };
+            let expected = message.replace("{first}", &place(0));
+            assert_eq!(
+                error(&text, None, None),
+                format!("invalid urdf: {}: {expected}", place(occurrence)),
+                "{text}"
+            );
+        }
+        // Over several lines, the line and the column within it.
+        let text = format!("<robot name=\"t\">\n  <link name=\"a\"/><link name=\"b\"/>\n  <joint name=\"j1\" type=\"revolute\">\n    <parent link=\"a\"/><child link=\"b\"/>\n    {limit}\n    {limit}\n  </joint>\n</robot>");
+        assert_eq!(
+            error(&text, None, None),
+            "invalid urdf: line 6, column 5: joint 'j1' has a second <limit> (the first at line 5, column 5)"
+        );
+    }
+
+    /// The screen's table is no stricter than urdf-rs: documents that urdf-rs reads, with every
+    /// element the table knows, give it nothing to report.
+    #[test]
+    fn the_screen_finds_nothing_in_what_urdf_rs_reads() {
+        let link = r#"<link name="c"><inertial><origin xyz="0 0 1"/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+            <visual name="v"><origin rpy="0 0 1"/><geometry><mesh filename="m.stl" scale="1 1 1"/></geometry><material name="red"><color rgba="1 0 0 1"/></material></visual>
+            <visual><geometry><cylinder radius="1" length="2"/></geometry><material name="red"/></visual>
+            <collision><geometry><sphere radius="1"/></geometry></collision><collision><geometry><box size="1 2 3"/></geometry></collision>
+            <sensor><origin/><origin/></sensor></link>"#;
+        let joint = r#"<joint name="j2" type="prismatic"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/><axis xyz="1 0 0"/>
+            <calibration rising="0"/><dynamics damping="1" friction="0"/><safety_controller k_velocity="1" soft_lower_limit="-1"/>
+            <limit upper="1" velocity="1"/><transmission><limit/><limit/></transmission></joint>"#;
+        let robot = |version: &str, limit: &str| {
+            format!(
+                r#"<robot name="t"{version}><material name="red"><color rgba="1 0 0 1"/></material><link name="a"/><link name="b"/>{link}
+                <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>{limit}</joint>{joint}<gazebo><joint/></gazebo></robot>"#
+            )
+        };
+        let documents = [
+            ARM7.to_owned(),
+            robot("", r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#),
+            // From URDF 1.2 on, a <limit> needs no velocity.
+            robot(r#" version="1.2""#, r#"<limit lower="-1" upper="1"/>"#),
+        ];
+        for text in &documents {
+            assert!(urdf_rs::read_from_string(text).is_ok(), "urdf-rs reads {text}");
+            assert!(screen::locate(text).is_none(), "{text}: {:?}", screen::locate(text));
+        }
     }
 
     #[test]
