@@ -423,6 +423,7 @@ mod tests {
             (format!(r#"{head}<link name="c"><inertial><mass value="1"/><mass value="2"/></inertial></link></robot>"#), "<mass", 1, "<inertial> of link 'c' has a second <mass> (the first at {first})"),
             // URDF 1.2: a NaN limit is urdf-rs's error (before, kinsym's own, with the joint).
             (one(r#"<limit lower="nan" upper="1"/>"#).replace(r#"name="t""#, r#"name="t" version="1.2""#), "<limit", 0, "<limit> of joint 'j1': lower = 'nan' is not a number"),
+            (one(r#"<limit velocity="1" jerk="-2"/>"#).replace(r#"name="t""#, r#"name="t" version="1.2""#), "<limit", 0, "<limit> of joint 'j1': jerk = '-2' is negative"),
         ];
         for (text, marker, occurrence, message) in cases {
             let place = |n: usize| {
@@ -466,7 +467,7 @@ mod tests {
             ARM7.to_owned(),
             robot("", r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#),
             // From URDF 1.2 on, a <limit> needs no velocity.
-            robot(r#" version="1.2""#, r#"<limit lower="-1" upper="1"/>"#),
+            robot(r#" version="1.2""#, r#"<limit lower="-1" upper="1" effort="0" jerk="1e3"/>"#),
         ];
         for text in &documents {
             assert!(urdf_rs::read_from_string(text).is_ok(), "urdf-rs reads {text}");

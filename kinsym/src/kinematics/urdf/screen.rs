@@ -84,6 +84,8 @@ enum Value {
     Float,
     /// One `f64` that is not NaN (URDF 1.2 limits).
     Number,
+    /// One `f64` that is neither NaN nor negative (URDF 1.2 limits).
+    NonNegative,
     /// Three `f64`s among blank-separated words (words that are not numbers are skipped).
     Vec3,
     /// Four `f64`s, the same way.
@@ -106,9 +108,13 @@ impl Value {
         match self {
             Value::Text => None,
             Value::Float => value.trim().parse::<f64>().is_err().then(|| "is not a number".into()),
-            Value::Number => match value.trim().parse::<f64>() {
-                Ok(v) if !v.is_nan() => None,
-                _ => Some("is not a number".into()),
+            Value::Number | Value::NonNegative => match value.trim().parse::<f64>() {
+                Ok(v) if v.is_nan() => Some("is not a number".into()),
+                Ok(v) if v < 0.0 && matches!(self, Value::NonNegative) => {
+                    Some("is negative".into())
+                }
+                Ok(_) => None,
+                Err(_) => Some("is not a number".into()),
             },
             Value::Vec3 => numbers(3),
             Value::Vec4 => numbers(4),
@@ -164,7 +170,7 @@ const fn parent(
 }
 
 use Count::{Many, One, Optional};
-use Value::{Float, JointType, Number, Text, Vec3, Vec4};
+use Value::{Float, JointType, NonNegative, Number, Text, Vec3, Vec4};
 
 const POSE: Element = leaf(&[optional("xyz", Vec3), optional("rpy", Vec3)]);
 const MASS: Element = leaf(&[attr("value", Float)]);
@@ -223,15 +229,16 @@ const LIMIT: Element = Element {
     children: &[],
     from_1_2: Some(&LIMIT_1_2),
 };
-/// `<limit>` from URDF 1.2 on: every bound defaults to infinity, and NaN is an error.
+/// `<limit>` from URDF 1.2 on: every bound defaults to infinity, NaN is an error, and so is a
+/// negative effort, velocity, acceleration, deceleration or jerk.
 const LIMIT_1_2: Element = leaf(&[
     optional("lower", Number),
     optional("upper", Number),
-    optional("effort", Number),
-    optional("velocity", Number),
-    optional("acceleration", Number),
-    optional("deceleration", Number),
-    optional("jerk", Number),
+    optional("effort", NonNegative),
+    optional("velocity", NonNegative),
+    optional("acceleration", NonNegative),
+    optional("deceleration", NonNegative),
+    optional("jerk", NonNegative),
 ]);
 const MIMIC: Element =
     leaf(&[attr("joint", Text), optional("multiplier", Float), optional("offset", Float)]);
