@@ -5,11 +5,16 @@
 //! print as more than a node budget, shared subexpressions written out) is shown as a listing
 //! of its DAG instead, so a 7-joint derivation prints in bounded time and space. Text and LaTeX
 //! are for reading and snapshots; JSON carries plain (parseable) strings for tools.
+//!
+//! [`derivation_with_params`] shows the same derivation with robot parameters replaced by exact
+//! values (`kinsym derive --param r2=0.8`): every quantity is substituted, then brought to
+//! display form, so the closed forms are those of the robot with those link lengths.
 
 use serde_json::{json, Value};
 
 use crate::derivation::{Derivation, NullSpace};
-use crate::expr::{ExprId, Graph};
+use crate::expr::{ExprId, Graph, SymbolId};
+use crate::number::Rational;
 use crate::print;
 use crate::simplify;
 
@@ -76,13 +81,21 @@ fn subscript(i: usize) -> String {
         .collect()
 }
 
-fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
+/// `e` with the parameter symbols of `values` replaced by their values.
+fn substituted(graph: &mut Graph, e: ExprId, values: &[(SymbolId, ExprId)]) -> ExprId {
+    if values.is_empty() {
+        e
+    } else {
+        graph.substitute(e, values)
+    }
+}
+
+fn sections(graph: &mut Graph, d: &Derivation, values: &[(SymbolId, ExprId)]) -> Vec<Section> {
     let model = &d.model;
     let mut out = Vec::new();
-    let row = |graph: &mut Graph, name: String, latex_name: String, e: ExprId| Row {
-        name,
-        latex_name,
-        value: shown(graph, e),
+    let row = |graph: &mut Graph, name: String, latex_name: String, e: ExprId| {
+        let e = substituted(graph, e, values);
+        Row { name, latex_name, value: shown(graph, e) }
     };
     if let Some(f) = &model.f {
         let rows = f
@@ -147,7 +160,9 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
             out.push(Section { title: title.into(), rows });
         }
     }
-    let g_row = Row { name: "g".into(), latex_name: "g".into(), value: Shown::Closed(d.g_display) };
+    // g and det JJᵀ have display forms of their own (a sum of squared minors stays one).
+    let g_display = substituted(graph, d.g_display, values);
+    let g_row = Row { name: "g".into(), latex_name: "g".into(), value: Shown::Closed(g_display) };
     out.push(Section { title: "objective g".into(), rows: vec![g_row] });
     let rows = d
         .grad_g
@@ -199,10 +214,11 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
     };
     let det_row = row(graph, "det J_e".into(), "\\det J_e".into(), d.extension.det);
     out.push(Section { title: det_title.into(), rows: vec![det_row] });
+    let det_jjt_display = d.det_jjt_display(graph);
     let jjt_row = Row {
         name: "det JJᵀ".into(),
         latex_name: "\\det JJ^T".into(),
-        value: Shown::Closed(d.det_jjt_display(graph)),
+        value: Shown::Closed(substituted(graph, det_jjt_display, values)),
     };
     out.push(Section {
         title: "det JJᵀ = Σ (maximal minors of J)² (Cauchy–Binet; = |n_J|² for r = 1): zero at kinematic singularities".into(),
@@ -213,7 +229,38 @@ fn sections(graph: &mut Graph, d: &Derivation) -> Vec<Section> {
 
 /// The derivation in the requested format.
 pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format) -> String {
-    let secs = sections(graph, d);
+    derivation_with_params(graph, d, robot, format, &[])
+}
+
+/// The derivation in the requested format, with the robot parameters `params` (names of
+/// symbols of the derivation, such as `r2`) replaced by their exact values in every quantity.
+/// The header lists the values. Names are not checked here: a name the derivation does not
+/// contain changes nothing (the CLI checks them against the robot first).
+pub fn derivation_with_params(
+    graph: &mut Graph,
+    d: &Derivation,
+    robot: &str,
+    format: Format,
+    params: &[(String, Rational)],
+) -> String {
+    let values: Vec<(SymbolId, ExprId)> = params
+        .iter()
+        .filter_map(|(name, value)| {
+            let symbol = graph.find_symbol(name)?;
+            Some((symbol, graph.constant(value.clone())))
+        })
+        .collect();
+    let secs = sections(graph, d, &values);
+    // Each parameter with its value as the plain printer writes it (`4/5`).
+    let printed: Vec<(&str, String)> = params
+        .iter()
+        .map(|(name, value)| {
+            let c = graph.constant(value.clone());
+            (name.as_str(), print::plain(graph, c))
+        })
+        .collect();
+    let assignments: Vec<String> =
+        printed.iter().map(|(name, value)| format!("{name} = {value}")).collect();
     let model = &d.model;
     let sense = match d.objective.sense() {
         crate::objective::Sense::Maximize => "maximise",
@@ -229,6 +276,9 @@ pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format
                 d.redundancy(),
                 d.objective.source()
             );
+            if !assignments.is_empty() {
+                s.push_str(&format!("parameters {}\n", assignments.join(", ")));
+            }
             for sec in &secs {
                 s.push_str(&format!("\n{}\n", sec.title));
                 for row in &sec.rows {
@@ -249,6 +299,9 @@ pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format
                 model.task.name(),
                 d.objective.source()
             );
+            if !assignments.is_empty() {
+                s.push_str(&format!("% parameters {}\n", assignments.join(", ")));
+            }
             for sec in &secs {
                 s.push_str(&format!("% {}\n", sec.title));
                 for row in &sec.rows {
@@ -271,6 +324,13 @@ pub fn derivation(graph: &mut Graph, d: &Derivation, robot: &str, format: Format
             obj.insert("r".into(), json!(d.redundancy()));
             obj.insert("objective".into(), json!(d.objective.source()));
             obj.insert("sense".into(), json!(sense));
+            if !printed.is_empty() {
+                let values: serde_json::Map<String, Value> = printed
+                    .iter()
+                    .map(|(name, value)| ((*name).to_owned(), json!(value)))
+                    .collect();
+                obj.insert("params".into(), Value::Object(values));
+            }
             let mut quantities = Vec::new();
             for sec in &secs {
                 for row in &sec.rows {

@@ -74,6 +74,82 @@ fn derive_formats_latex_and_json() {
     assert!(v["quantities"].as_array().unwrap().iter().any(|q| q["name"] == "G"));
 }
 
+/// The quantities of `kinsym derive --format json` by name, as plain expression text.
+#[track_caller]
+fn derive_json_quantities(args: &[&str]) -> (Value, Vec<(String, String)>) {
+    let mut all = vec!["derive", "--format", "json"];
+    all.extend(args);
+    let (ok, out, err) = kinsym(&all);
+    assert!(ok, "derive failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let quantities = v["quantities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| (q["name"].as_str().unwrap().to_owned(), q["expr"].as_str().unwrap().to_owned()))
+        .collect();
+    (v, quantities)
+}
+
+#[test]
+fn derive_applies_param_values() {
+    // The symbolic robot with r1 = 2, r2 = 0.8 against the robot with those lengths written
+    // in: the same closed forms (g and det JJᵀ keep their sum-of-squared-minors form, written
+    // differently, so they are compared by value at a few configurations).
+    let symbolic = ["--robot", "planar:r1,r2,1", "--objective", "manipulability2"];
+    let mut with_values = symbolic.to_vec();
+    with_values.extend(["--param", "r1=2,r2=0.8"]);
+    let (header, substituted) = derive_json_quantities(&with_values);
+    assert_eq!(header["params"], serde_json::json!({"r1": "2", "r2": "4/5"}));
+    let (_, literal) =
+        derive_json_quantities(&["--robot", "planar:2,0.8,1", "--objective", "manipulability2"]);
+    assert_eq!(substituted.len(), literal.len());
+    for ((name, s), (literal_name, l)) in substituted.iter().zip(&literal) {
+        assert_eq!(name, literal_name);
+        assert!(!s.contains("r1") && !s.contains("r2"), "{name} = {s}");
+        if name == "g" || name == "det JJᵀ" {
+            let mut g = kinsym::Graph::new();
+            let (s, l) = (
+                kinsym::parse::parse(&mut g, s).unwrap(),
+                kinsym::parse::parse(&mut g, l).unwrap(),
+            );
+            for q in [[0.3, 0.7, -0.4], [1.1, -2.0, 0.25], [-0.6, 0.1, 2.9]] {
+                let at = [("q1", q[0]), ("q2", q[1]), ("q3", q[2])];
+                let (vs, vl) = (
+                    kinsym::eval::evaluate(&g, s, &at).unwrap(),
+                    kinsym::eval::evaluate(&g, l, &at).unwrap(),
+                );
+                // Sums of a few O(1) products: agreement to rounding.
+                assert!(
+                    (vs - vl).abs() <= 1e-12 * (1.0 + vl.abs()),
+                    "{name} at {q:?}: {vs} vs {vl}"
+                );
+            }
+        } else {
+            assert_eq!(s, l, "{name}");
+        }
+    }
+    let (ok, text, _) = kinsym(&[&["derive"], &with_values[..]].concat());
+    assert!(ok && text.lines().nth(2) == Some("parameters r1 = 2, r2 = 4/5"), "{text}");
+    // A name the robot does not have: the same message as eval's.
+    let mut unknown = vec!["derive", "--robot", "planar3r", "--objective", "sin_sq(2,3)"];
+    unknown.extend(["--param", "zz=2"]);
+    check_error(&unknown, "--param zz: the robot has no parameter 'zz' (its parameters: none)");
+    let (ok, _, eval_err) = kinsym(&[
+        "eval",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--param",
+        "zz=2",
+        "--at",
+        "0,0,0",
+    ]);
+    let (_, _, derive_err) = kinsym(&unknown);
+    assert!(!ok && eval_err == derive_err, "{eval_err} vs {derive_err}");
+}
+
 /// Checks the keys and shapes of `kinsym eval` output for an n-joint, m-task robot.
 #[track_caller]
 fn check_eval(args: &[&str], n: usize, m: usize, has_f: bool) -> Value {

@@ -25,7 +25,7 @@ mod poles;
 mod problem;
 mod simulate;
 
-use problem::{derive, parse_list, parse_params, Problem};
+use problem::{derive, parse_exact_params, parse_list, parse_params, Problem};
 
 /// kinsym: extended-Jacobian inverse kinematics for redundant arms, derived symbolically.
 #[derive(Parser)]
@@ -106,12 +106,15 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
     match cli.command {
         Command::Derive { problem, format } => {
             let d = derive(&mut graph, &problem)?;
+            let params = parse_exact_params(&graph, &d, problem.param.as_deref())?;
             let format = match format {
                 DeriveFormat::Text => show::Format::Text,
                 DeriveFormat::Latex => show::Format::Latex,
                 DeriveFormat::Json => show::Format::Json,
             };
-            out.write_all(show::derivation(&mut graph, &d, &problem.robot, format).as_bytes())?;
+            let text =
+                show::derivation_with_params(&mut graph, &d, &problem.robot, format, &params);
+            out.write_all(text.as_bytes())?;
         }
         Command::Eval { problem, at, xdot, format } => {
             let d = derive(&mut graph, &problem)?;

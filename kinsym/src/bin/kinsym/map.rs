@@ -5,15 +5,14 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kinsym::map::{self, MapOptions};
-use kinsym::number::Rational;
 use kinsym::poles::{self, Options};
 use kinsym::Graph;
 
-use crate::problem::{derive, parse_params, Problem};
+use crate::problem::{derive, parse_exact_params, parse_params, Problem};
 
 /// Arguments of `kinsym map`.
 #[derive(Args)]
@@ -35,14 +34,7 @@ pub fn run(args: MapArgs, out: &mut dyn Write) -> Result<()> {
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
     let params = parse_params(&graph, &d, args.problem.param.as_deref())?;
-    let exact = params
-        .iter()
-        .map(|(name, v)| {
-            Rational::from_f64_decimal(*v)
-                .map(|r| (name.clone(), r))
-                .with_context(|| format!("--param: {name} is not a finite number"))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let exact = parse_exact_params(&graph, &d, args.problem.param.as_deref())?;
     // The branches of G and the factors of the determinants, when the symbolic analysis is
     // within reach; otherwise the map contours G and det J_e directly.
     let analysis = poles::analyse(

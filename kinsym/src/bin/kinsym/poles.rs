@@ -3,13 +3,12 @@
 
 use std::io::Write;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
-use kinsym::number::Rational;
 use kinsym::poles::{self, Options};
 use kinsym::Graph;
 
-use crate::problem::{derive, parse_params, Problem};
+use crate::problem::{derive, parse_exact_params, Problem};
 
 /// Arguments of `kinsym poles`.
 #[derive(Args)]
@@ -37,14 +36,7 @@ pub enum PolesFormat {
 pub fn run(args: PolesArgs, out: &mut dyn Write) -> Result<()> {
     let mut graph = Graph::new();
     let d = derive(&mut graph, &args.problem)?;
-    let params = parse_params(&graph, &d, args.problem.param.as_deref())?
-        .into_iter()
-        .map(|(name, v)| {
-            Rational::from_f64_decimal(v)
-                .map(|r| (name.clone(), r))
-                .with_context(|| format!("--param: {name} is not a finite number"))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let params = parse_exact_params(&graph, &d, args.problem.param.as_deref())?;
     let options = Options { relation: args.on.clone(), params, ..Options::default() };
     let analysis = poles::analyse(&mut graph, &d, &args.problem.robot, &options)?;
     let text = match args.format {

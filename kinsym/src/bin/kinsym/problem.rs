@@ -5,6 +5,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use kinsym::derivation::Derivation;
 use kinsym::kinematics::{Chain, Task};
+use kinsym::number::Rational;
 use kinsym::objective::Objective;
 use kinsym::Graph;
 
@@ -28,7 +29,8 @@ pub struct Problem {
     /// URDF tip link.
     #[arg(long)]
     pub tip: Option<String>,
-    /// Values of symbolic robot parameters for evaluation, e.g. r1=1,r2=0.8.
+    /// Values of symbolic robot parameters, e.g. r1=1,r2=0.8 (derive prints the closed forms
+    /// with them substituted; emit refuses them).
     #[arg(long, value_name = "NAME=VALUE,…")]
     pub param: Option<String>,
 }
@@ -88,6 +90,23 @@ pub fn parse_params(
         }
     }
     Ok(params)
+}
+
+/// [`parse_params`] with each value as the exact decimal it was written as (`0.8` = 4/5), for
+/// the symbolic views (`derive`, `poles`, `map`).
+pub fn parse_exact_params(
+    graph: &Graph,
+    d: &Derivation,
+    text: Option<&str>,
+) -> Result<Vec<(String, Rational)>> {
+    parse_params(graph, d, text)?
+        .into_iter()
+        .map(|(name, v)| {
+            Rational::from_f64_decimal(v)
+                .map(|r| (name.clone(), r))
+                .with_context(|| format!("--param: {name} is not a finite number"))
+        })
+        .collect()
 }
 
 /// `NAME=VALUE,…` with finite values and distinct, non-empty names.
