@@ -3,8 +3,10 @@
 //! An objective is given as text: `sin_sq(2,3)` (Σ sin² of the listed joints; the paper's
 //! Example 4.3 is `sin_sq(2,3)`), `manipulability2` (det JJᵀ, built by Cauchy–Binet as the sum
 //! of the squared maximal minors of J, which for r = 1 is |n_J|²), `manipulability` (its square
-//! root, Yoshikawa's index), `joint_centering` (−Σ (qᵢ − midᵢ)², midpoints from the joint
-//! limits, 0 for a joint without limits), or any expression of the parser's syntax in the joint
+//! root, Yoshikawa's index), `joint_centering` (−Σ (qᵢ − midᵢ)², midpoints (lower + upper)/2
+//! of the joint limits as exact expressions, so a spec's `"pi/2"` stays π/2; a joint without
+//! limits has no range to centre in and gets midpoint 0, its zero position, which
+//! [`Objective::uncentred_joints`] reports and the CLI states), or any expression of the parser's syntax in the joint
 //! angles and the robot's parameters, where the built-in names may appear as terms
 //! (`manipulability2 - q1^2`). A `max:` or `min:` prefix states the sense; the derivation's
 //! constraint G = 0 holds at both kinds of extrema, so the sense only documents intent and
@@ -13,6 +15,7 @@
 use crate::expr::{ExprId, Graph};
 use crate::kinematics::{Line, TaskModel};
 use crate::matrix::Minors;
+use crate::number::Rational;
 use crate::parse::{self, ParseError, Resolution};
 
 /// Whether g is to be maximised or minimised.
@@ -119,6 +122,39 @@ impl Objective {
     /// Maximise or minimise.
     pub fn sense(&self) -> Sense {
         self.sense
+    }
+
+    /// The joints (0-based) that `joint_centering` centres on 0 because they have no limits:
+    /// empty unless the objective uses `joint_centering`. A joint without limits has no range
+    /// to centre in; its term (qᵢ − 0)² pulls it towards its zero position instead, which the
+    /// CLI states as a note (`derive`) and a warning (every subcommand).
+    pub fn uncentred_joints(&self, model: &TaskModel) -> Vec<usize> {
+        let uses_centering = match &self.kind {
+            Kind::SinSq(_) => false,
+            Kind::Expression(text) => mentions(text, "joint_centering"),
+        };
+        if !uses_centering {
+            return Vec::new();
+        }
+        (0..model.dof()).filter(|&i| model.limits.get(i).is_none_or(Option::is_none)).collect()
+    }
+
+    /// A sentence saying which joints [`Objective::uncentred_joints`] centres on 0, by name;
+    /// `None` when there are none.
+    pub fn uncentred_note(&self, model: &TaskModel) -> Option<String> {
+        let joints = self.uncentred_joints(model);
+        let names: Vec<&str> =
+            joints.iter().map(|&i| model.joint_names.get(i).map_or("?", String::as_str)).collect();
+        match names.as_slice() {
+            [] => None,
+            [one] => Some(format!(
+                "joint_centering: joint {one} has no limits, so its midpoint is taken as 0 (the term pulls it towards its zero position)"
+            )),
+            many => Some(format!(
+                "joint_centering: joints {} have no limits, so their midpoints are taken as 0 (their terms pull them towards their zero positions)",
+                many.join(", ")
+            )),
+        }
     }
 
     /// Builds g for a robot: returns `(g, display)`, where `display` is an equal expression in
@@ -239,6 +275,16 @@ fn build_expression(
     })
 }
 
+/// Whether `text` has `name` as a whole identifier (not inside a longer one).
+fn mentions(text: &str, name: &str) -> bool {
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    text.match_indices(name).any(|(at, _)| {
+        let before = text[..at].chars().next_back();
+        let after = text[at + name.len()..].chars().next();
+        !before.is_some_and(is_ident) && !after.is_some_and(is_ident)
+    })
+}
+
 /// `qN` → N.
 fn joint_index(name: &str) -> Option<usize> {
     name.strip_prefix('q')?.parse().ok()
@@ -270,19 +316,10 @@ fn builtin(
             Some(graph.sqrt(w2))
         }
         "joint_centering" => {
-            let terms: Vec<ExprId> = model
-                .joints
-                .iter()
-                .zip(&model.limits)
-                .map(|(&q, limits)| {
-                    let q = graph.sym(q);
-                    let mid = limits
-                        .and_then(|(lo, hi)| {
-                            // Halves first: (lo + hi) overflows for limits near ±f64::MAX.
-                            crate::number::Rational::from_f64_decimal(lo / 2.0 + hi / 2.0)
-                        })
-                        .unwrap_or(crate::number::Rational::ZERO);
-                    let mid = graph.constant(mid);
+            let terms: Vec<ExprId> = (0..model.dof())
+                .map(|i| {
+                    let q = graph.sym(model.joints[i]);
+                    let mid = midpoint(graph, model, i);
                     let d = graph.sub(q, mid);
                     graph.pow(d, 2).unwrap_or(d)
                 })
@@ -292,6 +329,23 @@ fn builtin(
         }
         _ => None,
     }
+}
+
+/// `joint_centering`'s midpoint of joint `i` (0-based): (lower + upper)/2 of its exact limits
+/// (π/2 stays π/2), or of the exact decimals of its float limits when the model has no exact
+/// ones, and 0, the joint's zero position, for a joint without limits
+/// ([`Objective::uncentred_joints`] lists those).
+fn midpoint(graph: &mut Graph, model: &TaskModel, i: usize) -> ExprId {
+    let half = Rational::new(1, 2).unwrap_or(Rational::ZERO);
+    if let Some(&Some((lower, upper))) = model.exact_limits.get(i) {
+        let sum = graph.add(&[lower, upper]);
+        return graph.scale_by(half, sum);
+    }
+    let mid = model.limits.get(i).copied().flatten().and_then(|(lo, hi)| {
+        // Halves first: (lo + hi) overflows for limits near ±f64::MAX.
+        Rational::from_f64_decimal(lo / 2.0 + hi / 2.0)
+    });
+    graph.constant(mid.unwrap_or(Rational::ZERO))
 }
 
 /// det JJᵀ by Cauchy–Binet: the sum of the squares of all maximal minors of J. For r = 1 the
@@ -371,6 +425,39 @@ mod tests {
         assert_eq!(at_mid, Ok(0.0));
         let off = crate::eval::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 3.0)]);
         assert_eq!(off, Ok(-4.0));
+    }
+
+    #[test]
+    fn joint_centering_keeps_spec_limits_exact_and_lists_joints_without_limits() {
+        use crate::kinematics::Chain;
+        let mut g = Graph::new();
+        let spec = "convention = \"planar\"\n[[joint]]\nlength = 1\nlimits = [\"pi/2\", \"pi\"]\n\
+                    [[joint]]\nlength = 1\nlimits = [-1, 0.2]\n[[joint]]\nlength = 1\n";
+        let chain = Chain::from_toml_str(&mut g, spec, "l.toml").unwrap();
+        let model = chain.model(&mut g, crate::kinematics::Task::PlanarPosition).unwrap();
+        let objective = Objective::parse("joint_centering").unwrap();
+        let mut minors = Minors::new(model.jacobian.clone());
+        let (centering, _) = objective.build(&mut g, &model, &mut minors).unwrap();
+        // The midpoints 3π/4 and −2/5 exactly, and 0 for the joint without limits.
+        let expected =
+            crate::parse::parse(&mut g, "-((q1 - 3*pi/4)^2 + (q2 + 2/5)^2 + q3^2)").unwrap();
+        let difference = g.sub(centering, expected);
+        let zero = g.int(0);
+        assert_eq!(crate::simplify::simplify(&mut g, difference).unwrap(), zero);
+        let shown = crate::print::plain(&g, centering);
+        assert!(shown.contains("3*pi/4") && !shown.contains("00000"), "{shown}");
+        assert_eq!(objective.uncentred_joints(&model), vec![2]);
+        let note = objective.uncentred_note(&model).unwrap();
+        assert!(note.contains("joint q3 has no limits, so its midpoint is taken as 0"), "{note}");
+        // Objectives without joint_centering assume nothing; a longer name is not a use.
+        for other in ["sin_sq(2,3)", "manipulability2", "q1^2 + joint_centering2"] {
+            assert_eq!(
+                Objective::parse(other).unwrap().uncentred_joints(&model),
+                Vec::<usize>::new()
+            );
+        }
+        let mixed = Objective::parse("joint_centering + sin(q1)^2").unwrap();
+        assert_eq!(mixed.uncentred_joints(&model), vec![2]);
     }
 
     #[test]

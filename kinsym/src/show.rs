@@ -250,6 +250,7 @@ pub fn derivation_with_params(
             Some((symbol, graph.constant(value.clone())))
         })
         .collect();
+    let model = &d.model;
     let secs = sections(graph, d, &values);
     // Each parameter with its value as the plain printer writes it (`4/5`).
     let printed: Vec<(&str, String)> = params
@@ -261,7 +262,7 @@ pub fn derivation_with_params(
         .collect();
     let assignments: Vec<String> =
         printed.iter().map(|(name, value)| format!("{name} = {value}")).collect();
-    let model = &d.model;
+    let note = d.objective.uncentred_note(model);
     let sense = match d.objective.sense() {
         crate::objective::Sense::Maximize => "maximise",
         crate::objective::Sense::Minimize => "minimise",
@@ -278,6 +279,9 @@ pub fn derivation_with_params(
             );
             if !assignments.is_empty() {
                 s.push_str(&format!("parameters {}\n", assignments.join(", ")));
+            }
+            if let Some(note) = &note {
+                s.push_str(&format!("note: {note}\n"));
             }
             for sec in &secs {
                 s.push_str(&format!("\n{}\n", sec.title));
@@ -301,6 +305,9 @@ pub fn derivation_with_params(
             );
             if !assignments.is_empty() {
                 s.push_str(&format!("% parameters {}\n", assignments.join(", ")));
+            }
+            if let Some(note) = &note {
+                s.push_str(&format!("% note: {note}\n"));
             }
             for sec in &secs {
                 s.push_str(&format!("% {}\n", sec.title));
@@ -330,6 +337,9 @@ pub fn derivation_with_params(
                     .map(|(name, value)| ((*name).to_owned(), json!(value)))
                     .collect();
                 obj.insert("params".into(), Value::Object(values));
+            }
+            if let Some(note) = &note {
+                obj.insert("notes".into(), json!([note]));
             }
             let mut quantities = Vec::new();
             for sec in &secs {

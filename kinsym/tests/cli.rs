@@ -150,6 +150,46 @@ fn derive_applies_param_values() {
     assert!(!ok && eval_err == derive_err, "{eval_err} vs {derive_err}");
 }
 
+#[test]
+fn joint_centering_states_its_zero_midpoints_and_keeps_limits_exact() {
+    // A spec whose first joint has limits −π/4…5π/4 (midpoint π/2) and whose last has none:
+    // the midpoint stays π/2 (not 7853981633974483/5000000000000000), and the joint without
+    // limits is named in a warning on stderr and a note in derive's output.
+    let spec = std::env::temp_dir().join(format!("kinsym-centering-{}.toml", std::process::id()));
+    std::fs::write(
+        &spec,
+        "convention = \"planar\"\n[[joint]]\nlength = 1\nlimits = [\"-pi/4\", \"5*pi/4\"]\n\
+         [[joint]]\nlength = 1\nlimits = [-1, 0.2]\n[[joint]]\nname = \"wrist\"\nlength = 1\n",
+    )
+    .unwrap();
+    let robot = spec.to_str().unwrap();
+    let args = ["derive", "--robot", robot, "--objective", "joint_centering"];
+    let (ok, text, err) = kinsym(&args);
+    let warning = "joint_centering: joint wrist has no limits, so its midpoint is taken as 0";
+    assert!(ok && err.starts_with(&format!("warning: {warning}")), "{err}");
+    assert!(
+        text.lines().nth(2).is_some_and(|l| l.starts_with(&format!("note: {warning}"))),
+        "{text}"
+    );
+    let g = text.lines().find(|l| l.trim_start().starts_with("g = ")).unwrap_or_default();
+    assert_eq!(g.trim(), "g = −(q3² + (2/5 + q2)² + (−π/2 + q1)²)");
+    let (_, json, _) = kinsym(&[&args[..], &["--format", "json"]].concat());
+    std::fs::remove_file(&spec).unwrap();
+    let v: Value = serde_json::from_str(&json).unwrap();
+    assert!(v["notes"][0].as_str().unwrap().starts_with(warning), "{json}");
+    // Every subcommand that derives warns (puma7's turntable q1 has no limits); a robot whose
+    // joints all have limits does not.
+    let eval = |robot: &str, at: &str| {
+        kinsym(&["eval", "--robot", robot, "--objective", "joint_centering", "--at", at])
+    };
+    let (ok, _, err) = eval("puma7", "0.1,0.2,0.3,0.1,0.2,0.3,0.4");
+    assert!(ok && err.starts_with("warning: joint_centering: joint q1 has no limits"), "{err}");
+    let (ok, _, err) = eval("planar3r", "0.1,0.2,0.3");
+    assert!(ok && err.contains("joints q1, q2, q3 have no limits"), "{err}");
+    let (ok, _, err) = eval("iiwa7", "0.1,0.2,0.3,0.1,0.2,0.3,0.4");
+    assert!(ok && err.is_empty(), "{err}");
+}
+
 /// Checks the keys and shapes of `kinsym eval` output for an n-joint, m-task robot.
 #[track_caller]
 fn check_eval(args: &[&str], n: usize, m: usize, has_f: bool) -> Value {

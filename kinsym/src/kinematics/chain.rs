@@ -26,6 +26,11 @@ pub struct Joint {
     pub offset: ExprId,
     /// Position limits (lower, upper), in radians or metres, where known.
     pub limits: Option<(f64, f64)>,
+    /// The same limits as exact constant expressions, as the source wrote them (a spec's
+    /// `"pi/2"` stays π/2; URDF's decimals are exact rationals): `Some` exactly when `limits`
+    /// is, with `limits` their values. Symbolic quantities such as `joint_centering`'s
+    /// midpoints are built from these, so they print as the author wrote them.
+    pub exact_limits: Option<(ExprId, ExprId)>,
 }
 
 impl Joint {
@@ -113,6 +118,7 @@ impl Chain {
                 axis: z,
                 offset: zero,
                 limits: None,
+                exact_limits: None,
             });
             let link = Transform::translation(graph, [length, zero, zero]);
             builder.fixed(graph, link);
@@ -249,6 +255,7 @@ mod tests {
             axis: z,
             offset: zero,
             limits: None,
+            exact_limits: None,
         };
         b.joint(joint.clone());
         let chain = b.finish("t", None).unwrap();

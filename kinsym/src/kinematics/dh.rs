@@ -9,6 +9,7 @@
 //!   `α_{i−1}`, `a_{i−1}`, `θ_i`, `d_i` as Craig's tables list them.
 
 use super::chain::{ChainBuilder, Joint};
+use super::param;
 use super::transform::{self, Transform};
 use super::{Chain, JointKind, KinematicsError};
 use crate::expr::{ExprId, Graph};
@@ -49,20 +50,37 @@ pub struct DhRow {
     pub name: Option<String>,
     /// Position limits (lower, upper) where known.
     pub limits: Option<(f64, f64)>,
+    /// The same limits as exact constant expressions (see [`Joint::exact_limits`]).
+    pub exact_limits: Option<(ExprId, ExprId)>,
 }
 
 impl DhRow {
     /// A revolute row without offset, name or limits.
     pub fn revolute(graph: &mut Graph, d: ExprId, a: ExprId, alpha: ExprId) -> DhRow {
         let theta = graph.int(0);
-        DhRow { kind: JointKind::Revolute, d, a, alpha, theta, name: None, limits: None }
+        DhRow {
+            kind: JointKind::Revolute,
+            d,
+            a,
+            alpha,
+            theta,
+            name: None,
+            limits: None,
+            exact_limits: None,
+        }
     }
 
-    /// The row with limits.
-    #[must_use]
-    pub fn with_limits(mut self, limits: Option<(f64, f64)>) -> DhRow {
-        self.limits = limits;
-        self
+    /// The row with limits `[lower, upper]`, constant expressions kept exact beside their
+    /// values; an error message unless both are finite constants with `lower < upper`.
+    pub fn with_limits(
+        mut self,
+        graph: &Graph,
+        lower: ExprId,
+        upper: ExprId,
+    ) -> Result<DhRow, String> {
+        self.limits = Some(param::limits(graph, lower, upper)?);
+        self.exact_limits = Some((lower, upper));
+        Ok(self)
     }
 }
 
@@ -96,6 +114,7 @@ impl Chain {
                 axis: transform::unit(graph, 2),
                 offset,
                 limits: row.limits,
+                exact_limits: row.exact_limits,
             });
             let tz = Transform::translation(graph, [zero, zero, after]);
             builder.fixed(graph, tz);
@@ -135,6 +154,7 @@ mod tests {
                 theta: p(theta),
                 name: None,
                 limits: None,
+                exact_limits: None,
             })
             .collect()
     }

@@ -110,6 +110,9 @@ pub struct TaskModel {
     pub joint_names: Vec<String>,
     /// Joint limits (lower, upper) where known.
     pub limits: Vec<Option<(f64, f64)>>,
+    /// The same limits as exact constant expressions ([`Joint::exact_limits`]); a model built
+    /// by hand may leave them `None`, and then the exact decimals of `limits` stand in.
+    pub exact_limits: Vec<Option<(ExprId, ExprId)>>,
     /// The task function x = f(q) when it is a vector (planar tasks and `Position`); `None` for
     /// `Orientation` and `Pose`, whose velocities are not derivatives of a coordinate vector.
     pub f: Option<Vec<ExprId>>,

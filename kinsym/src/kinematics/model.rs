@@ -56,6 +56,7 @@ impl Chain {
             joints,
             joint_names: self.joints().map(|j| j.name.clone()).collect(),
             limits: self.joints().map(|j| j.limits).collect(),
+            exact_limits: self.joints().map(|j| j.exact_limits).collect(),
             f,
             jacobian,
             position,

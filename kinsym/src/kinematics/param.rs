@@ -129,6 +129,16 @@ pub(crate) fn limits(graph: &Graph, lower: ExprId, upper: ExprId) -> Result<(f64
     Ok((lo, hi))
 }
 
+/// Limits given as floats (URDF) as exact constants: the decimals the floats stand for.
+/// `None` if either is not finite.
+pub(crate) fn exact_limits(
+    graph: &mut Graph,
+    (lower, upper): (f64, f64),
+) -> Option<(ExprId, ExprId)> {
+    let (lower, upper) = (exact_decimal(lower)?, exact_decimal(upper)?);
+    Some((graph.constant(lower), graph.constant(upper)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -144,22 +144,19 @@ fn dh_table(graph: &mut Graph, table: &[Row]) -> Result<Chain, KinematicsError> 
         let (d, a, alpha) = (expr(graph, d)?, expr(graph, a)?, expr(graph, alpha)?);
         // Limits go through the same text as a spec's `"-170*pi/180"`, so they are the same
         // floats bit for bit.
-        let limits = match limits {
-            Some((lo, hi)) => {
-                let lo = expr(graph, &format!("{lo}*pi/180"))?;
-                let hi = expr(graph, &format!("{hi}*pi/180"))?;
-                let limits = param::limits(graph, lo, hi).map_err(|message| {
-                    KinematicsError::BadParameter {
-                        what: "limits".into(),
-                        text: String::new(),
-                        message,
-                    }
-                })?;
-                Some(limits)
-            }
-            None => None,
-        };
-        rows.push(DhRow::revolute(graph, d, a, alpha).with_limits(limits));
+        let mut row = DhRow::revolute(graph, d, a, alpha);
+        if let Some((lo, hi)) = limits {
+            let lo = expr(graph, &format!("{lo}*pi/180"))?;
+            let hi = expr(graph, &format!("{hi}*pi/180"))?;
+            row = row.with_limits(graph, lo, hi).map_err(|message| {
+                KinematicsError::BadParameter {
+                    what: "limits".into(),
+                    text: String::new(),
+                    message,
+                }
+            })?;
+        }
+        rows.push(row);
     }
     Chain::dh(graph, &rows, DhConvention::Standard)
 }

@@ -97,6 +97,9 @@ struct Source<'a> {
     text: &'a str,
 }
 
+/// Joint limits read from a spec: their values, and the constant expressions as written.
+type CheckedLimits = ((f64, f64), (ExprId, ExprId));
+
 impl Source<'_> {
     fn error(&self, at: usize, message: impl Into<String>) -> KinematicsError {
         KinematicsError::spec(self.file, self.text, at, message)
@@ -163,12 +166,13 @@ impl Source<'_> {
         }
     }
 
-    /// `[lower, upper]` limits, constant expressions.
+    /// `[lower, upper]` limits, constant expressions: their values, and the expressions
+    /// themselves (kept exact for the symbolic objective).
     fn limits(
         &self,
         graph: &mut Graph,
         limits: &Option<Spanned<Vec<Spanned<Value>>>>,
-    ) -> Result<Option<(f64, f64)>, KinematicsError> {
+    ) -> Result<Option<CheckedLimits>, KinematicsError> {
         let Some(limits) = limits else { return Ok(None) };
         let at = limits.span().start;
         let [lower, upper] = limits.get_ref().as_slice() else {
@@ -176,7 +180,8 @@ impl Source<'_> {
             return Err(self.error(at, format!("limits must be [lower, upper], found {n} values")));
         };
         let (lo, hi) = (self.param(graph, "limit", lower)?, self.param(graph, "limit", upper)?);
-        param::limits(graph, lo, hi).map(Some).map_err(|m| self.error(at, m))
+        let values = param::limits(graph, lo, hi).map_err(|m| self.error(at, m))?;
+        Ok(Some((values, (lo, hi))))
     }
 
     /// The joint's name, or `qN`; an error if it is blank or an earlier joint has it.
@@ -237,12 +242,14 @@ impl Source<'_> {
             if zero_length.is_none() && graph.as_const(length).is_some_and(|c| c.is_zero()) {
                 zero_length = Some((i, joint.length.span().start));
             }
+            let (limits, exact_limits) = self.limits(graph, &joint.limits)?.unzip();
             builder.joint(Joint {
                 name: self.name(&joint.name, i, &mut seen)?,
                 kind: JointKind::Revolute,
                 axis: z,
                 offset: zero,
-                limits: self.limits(graph, &joint.limits)?,
+                limits,
+                exact_limits,
             });
             let link = Transform::translation(graph, [length, zero, zero]);
             builder.fixed(graph, link);
@@ -293,8 +300,8 @@ impl Source<'_> {
             };
             let (a, alpha) = (get("a", &joint.a)?, get("alpha", &joint.alpha)?);
             let name = Some(self.name(&joint.name, i, &mut seen)?);
-            let limits = self.limits(graph, &joint.limits)?;
-            rows.push(DhRow { kind, d, a, alpha, theta, name, limits });
+            let (limits, exact_limits) = self.limits(graph, &joint.limits)?.unzip();
+            rows.push(DhRow { kind, d, a, alpha, theta, name, limits, exact_limits });
         }
         let chain = Chain::dh(graph, &rows, convention)?;
         let name = spec.name.as_deref().unwrap_or(name);

@@ -273,7 +273,8 @@ fn add_joint(
     let limits = (bounded && !continuous).then_some((l.lower, l.upper));
     let axis = unit_axis(graph, joint)?;
     let offset = graph.int(0);
-    builder.joint(Joint { name: name.clone(), kind, axis, offset, limits });
+    let exact_limits = limits.and_then(|limits| super::param::exact_limits(graph, limits));
+    builder.joint(Joint { name: name.clone(), kind, axis, offset, limits, exact_limits });
     Ok(())
 }
 

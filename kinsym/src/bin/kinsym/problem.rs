@@ -139,11 +139,16 @@ fn parse_pairs(text: &str) -> Result<Vec<(String, f64)>> {
         })
 }
 
-/// Loads the robot and derives everything for the objective.
+/// Loads the robot and derives everything for the objective. What the objective assumes on
+/// the user's behalf (`joint_centering` on joints without limits) is a warning on stderr.
 pub fn derive(graph: &mut Graph, p: &Problem) -> Result<Derivation> {
     let (chain, default_task) = Chain::load(graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
     let task = p.task.unwrap_or(default_task);
     let model = chain.model(graph, task)?;
     let objective = Objective::parse(&p.objective)?;
-    Ok(Derivation::new(graph, model, objective)?)
+    let d = Derivation::new(graph, model, objective)?;
+    if let Some(note) = d.objective.uncentred_note(&d.model) {
+        eprintln!("warning: {note}");
+    }
+    Ok(d)
 }
