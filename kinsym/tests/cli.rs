@@ -644,6 +644,81 @@ fn simulate_stops_at_the_algorithmic_singularity() {
 }
 
 #[test]
+fn simulate_reports_the_end_error_of_open_paths() {
+    // The line through the origin of Example 5.1: open, so no closure and no cycles, but the
+    // distance from the tip to the end of the line; (4.3) stops half way and has none.
+    let args = [
+        "simulate",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--path",
+        "line:1.2,0.3,-1.2,-0.3",
+        "--guess",
+        "0.3,1.4,1.4",
+        "--law",
+        "extended_jacobian,dls",
+    ];
+    let (ok, text, _) = kinsym(&args);
+    assert!(!ok);
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    assert!(
+        header.ends_with("path line:1.2,0.3,-1.2,-0.3, open, run once in 6.283185"),
+        "{header}"
+    );
+    assert!(!text.contains("closure") && !text.contains("cycle"), "{text}");
+    assert!(text.contains("end error = ‖x(T) ⊖ f(q(T))‖ at the end of the path"), "{text}");
+    let table = text.lines().find(|l| l.starts_with("law ")).unwrap_or_default();
+    assert!(table.split_whitespace().take(3).eq(["law", "end", "error"]), "{table}");
+    let (_, json, _) = kinsym(&[&args[..], &["--format", "json"]].concat());
+    let runs: Vec<Value> = serde_json::from_str(&json).unwrap();
+    let (ej, dls) = (&runs[0], &runs[1]);
+    assert!(ej.get("closure_error").is_none() && dls.get("closure_error").is_none(), "{json}");
+    assert!(ej["end_error"].is_null(), "{ej}");
+    // DLS's end error against the forward kinematics of its final q, by hand.
+    let q: Vec<f64> =
+        dls["q_final"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    let (x, y) = (a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin());
+    let by_hand = (x + 1.2).hypot(y + 0.3);
+    let end = dls["end_error"].as_f64().unwrap();
+    assert!(by_hand > 1e-4 && (end - by_hand).abs() <= 1e-12, "{end} vs {by_hand}");
+    // min |det J_e| includes the point (4.3) stopped on: the value its stop reason gives.
+    let stopped = ej["stopped"].as_str().unwrap();
+    let det: f64 = stopped.rsplit("det J_e = ").next().unwrap().parse().unwrap();
+    let min = ej["min_abs_det_Je"].as_f64().unwrap();
+    assert!(det.abs() < 1e-8 && (min - det.abs()).abs() <= 1e-6 * det.abs(), "{min} vs {stopped}");
+}
+
+#[test]
+fn readme_wrist4_cone_example_starts_at_a_maximum() {
+    // README's wrist4 example, as written there: q(0) must maximise manipulability2 on its
+    // fibre (no warning), and (4.3) close where the pseudoinverse drifts.
+    let readme = include_str!("../../README.md");
+    let command = readme
+        .lines()
+        .find(|l| l.contains("simulate --robot wrist4"))
+        .expect("README has the wrist4 example");
+    let args: Vec<&str> = command
+        .split(" -- ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .map(|a| a.trim_matches('"'))
+        .collect();
+    let (ok, text, err) = kinsym(&args);
+    assert!(ok && err.is_empty(), "{command}: {err}");
+    assert!(text.contains("a maximum of g on its fibre"), "{text}");
+    let closure = |law: &str| -> f64 {
+        let row = text.lines().find(|l| l.starts_with(law)).unwrap_or_default();
+        row.split_whitespace().nth(2).unwrap().parse().unwrap()
+    };
+    assert!(closure("extended_jacobian") < 1e-8 && closure("pseudoinverse") > 0.1, "{text}");
+}
+
+#[test]
 fn simulate_bad_input_gives_one_clear_error() {
     let base = ["simulate", "--robot", "planar3r", "--objective", "sin_sq(2,3)"];
     let with = |extra: &[&'static str]| -> Vec<&'static str> {

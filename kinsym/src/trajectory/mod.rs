@@ -75,12 +75,12 @@ pub enum TrajectoryError {
         /// The step that was rejected.
         step: f64,
     },
-    /// The run took more steps than allowed.
-    #[error("at t = {time:.6}: gave up after {steps} steps")]
+    /// One cycle took more steps than allowed ([`Options::max_steps_per_cycle`]).
+    #[error("at t = {time:.6}: gave up after {steps} steps within one cycle: the step size stays too small to finish it")]
     StepLimit {
         /// The time reached.
         time: f64,
-        /// The number of steps.
+        /// The number of steps taken in the cycle.
         steps: usize,
     },
     /// Newton could not reach the task point: it is outside the workspace, or the guess is in

@@ -85,8 +85,14 @@ pub struct Options {
     /// meaningless, and a law whose rows carry difference errors (the numeric extended
     /// Jacobian) never reaches an exact zero.
     pub singular_ratio: f64,
-    /// The most steps a run may take.
-    pub max_steps: usize,
+    /// The most steps one cycle may take: a step size that stays tiny (but above its floor)
+    /// ends the run with [`TrajectoryError::StepLimit`] within a cycle, whatever the number of
+    /// cycles, so the budget of a run grows with its cycles.
+    pub max_steps_per_cycle: usize,
+    /// The most points [`Run::samples`] keeps: beyond it the record is thinned to every
+    /// second, fourth, … accepted step (t = 0 and the last step always kept), so that a long
+    /// run keeps a bounded trace for figures while its metrics still see every step.
+    pub max_samples: usize,
 }
 
 impl Default for Options {
@@ -100,7 +106,8 @@ impl Default for Options {
             limit_policy: LimitPolicy::default(),
             periodic: Vec::new(),
             singular_ratio: 1e-6,
-            max_steps: 2_000_000,
+            max_steps_per_cycle: 2_000_000,
+            max_samples: 100_000,
         }
     }
 }
@@ -175,6 +182,12 @@ impl Options {
         if !(self.max_step_fraction.is_finite() && self.max_step_fraction > 0.0) {
             return Err(bad("the maximal step fraction must be positive".into()));
         }
+        if self.max_steps_per_cycle == 0 || self.max_samples < 2 {
+            return Err(bad(format!(
+                "a cycle needs at least one step and the record two samples, got {} and {}",
+                self.max_steps_per_cycle, self.max_samples
+            )));
+        }
         if !self.limits.is_empty() && self.limits.len() != n {
             return Err(bad(format!("{} joint limits for {n} joints", self.limits.len())));
         }
@@ -198,13 +211,19 @@ pub struct Sample {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {
     /// ‖q(kT) − q(0)‖ for each completed cycle k = 1, 2, … (radians; modulo 2π for the
-    /// periodic joints).
+    /// periodic joints). It measures repeatability on closed paths; an open path ends
+    /// elsewhere, and [`Metrics::end_error`] is its measure.
     pub closure_error: Vec<f64>,
+    /// ‖x(T) ⊖ f(q(T))‖ at the end of the path (the last cycle's end): how far the tip is from
+    /// where the path ends (task units; radians for rotations). `None` when the run stopped
+    /// before the end.
+    pub end_error: Option<f64>,
     /// max ‖x(t) ⊖ f(q(t))‖ over the accepted steps (task units; radians for rotations).
     pub tracking_error_max: f64,
     /// min σ_min(J).
     pub min_sigma_j: f64,
-    /// min |det J_e| (the objective's J_e, whatever the law).
+    /// min |det J_e| (the objective's J_e, whatever the law), including the point where a run
+    /// stopped at a singularity.
     pub min_abs_det_je: f64,
     /// max ‖q̇‖.
     pub max_qdot: f64,
@@ -217,7 +236,8 @@ pub struct Metrics {
 pub struct Run {
     /// The law's name.
     pub law: String,
-    /// Every accepted step, t = 0 first.
+    /// Accepted steps, t = 0 first: every one, or for runs longer than
+    /// [`Options::max_samples`] every 2ᵏ-th one and the last.
     pub samples: Vec<Sample>,
     /// q(kT) for k = 0, 1, … up to the last completed cycle.
     pub cycle_starts: Vec<DVector<f64>>,
@@ -334,6 +354,7 @@ pub fn simulate_with_progress(
             cycle_starts: vec![q0.clone()],
             metrics: Metrics {
                 closure_error: Vec::new(),
+                end_error: None,
                 tracking_error_max: 0.0,
                 min_sigma_j: f64::INFINITY,
                 min_abs_det_je: f64::INFINITY,
@@ -346,6 +367,8 @@ pub fn simulate_with_progress(
             rejected: 0,
         },
         warned: vec![false; n],
+        sample_stride: 1,
+        unrecorded: None,
     };
     if let Some(violation) = state.check_limits(&ctx, 0.0, q0) {
         if options.limit_policy == LimitPolicy::Error {
@@ -354,6 +377,10 @@ pub fn simulate_with_progress(
     }
     if let Err(e) = run(&ctx, &mut state, progress) {
         state.run.stopped = Some(e);
+    }
+    // The last step is in the record even when thinning skipped it.
+    if let Some(last) = state.unrecorded.take() {
+        state.run.samples.push(last);
     }
     Ok(state.run)
 }
@@ -374,6 +401,10 @@ struct Context<'a> {
 struct State {
     run: Run,
     warned: Vec<bool>,
+    /// Every how many accepted steps a sample is recorded (doubles at each thinning).
+    sample_stride: usize,
+    /// The last accepted step when thinning did not record it.
+    unrecorded: Option<Sample>,
 }
 
 fn at(time: f64) -> impl Fn(SolveError) -> TrajectoryError {
@@ -421,7 +452,8 @@ impl Context<'_> {
     }
 
     /// Bisects the step [t, t + h] for the change of sign of det J_e (one RK4 step from t to
-    /// each trial time), and names the singularity found there.
+    /// each trial time), and names the singularity found there; with the configuration it
+    /// was found at, when a trial step reached one.
     #[allow(clippy::too_many_arguments, reason = "the state of one step, passed once")]
     fn locate_crossing(
         &self,
@@ -431,7 +463,7 @@ impl Context<'_> {
         k1: &DVector<f64>,
         h: f64,
         before: f64,
-    ) -> TrajectoryError {
+    ) -> (TrajectoryError, Option<DVector<f64>>) {
         let rhs = |t: f64, q: &DVector<f64>| self.rhs(t, q);
         let (mut lo, mut hi) = (0.0, h);
         let mut q_hi = None;
@@ -448,7 +480,8 @@ impl Context<'_> {
                 _ => hi = mid,
             }
         }
-        self.singular(t + hi, q_hi.as_ref(), det_hi)
+        let error = self.singular(t + hi, q_hi.as_ref(), det_hi);
+        (error, q_hi)
     }
 
     /// The error for a singular extended matrix at time t: kinematic when J is rank deficient
@@ -499,7 +532,8 @@ impl State {
         first
     }
 
-    /// Records the metrics at an accepted point.
+    /// Records the metrics at an accepted point, and the point itself (see
+    /// [`Options::max_samples`]).
     fn observe(
         &mut self,
         ctx: &Context<'_>,
@@ -509,15 +543,46 @@ impl State {
     ) -> Result<(), SolveError> {
         let (x, _) = ctx.path.sample(t);
         let tracking = x.minus(&ctx.model.point(q)?)?.norm();
-        let lin = ctx.model.linearize(q)?;
+        self.measure(ctx, q)?;
         let m = &mut self.run.metrics;
         m.tracking_error_max = m.tracking_error_max.max(tracking);
+        m.max_qdot = m.max_qdot.max(qdot.norm());
+        let sample = Sample { t, q: q.clone() };
+        if self.run.steps % self.sample_stride != 0 {
+            self.unrecorded = Some(sample);
+            return Ok(());
+        }
+        self.unrecorded = None;
+        let samples = &mut self.run.samples;
+        samples.push(sample);
+        if samples.len() >= ctx.options.max_samples {
+            // Keep the samples at multiples of twice the stride (t = 0 among them).
+            let mut k = 0;
+            samples.retain(|_| {
+                k += 1;
+                (k - 1) % 2 == 0
+            });
+            self.sample_stride *= 2;
+        }
+        Ok(())
+    }
+
+    /// The metrics of the configuration alone: σ_min(J), |det J_e| and |G|.
+    fn measure(&mut self, ctx: &Context<'_>, q: &DVector<f64>) -> Result<(), SolveError> {
+        let lin = ctx.model.linearize(q)?;
+        let m = &mut self.run.metrics;
         m.min_sigma_j = m.min_sigma_j.min(lin.sigma_min());
         m.min_abs_det_je = m.min_abs_det_je.min(lin.det_je.abs());
         m.g_max = m.g_max.max(lin.constraint_max());
-        m.max_qdot = m.max_qdot.max(qdot.norm());
-        self.run.samples.push(Sample { t, q: q.clone() });
         Ok(())
+    }
+
+    /// The point where the run stops at a singularity enters the configuration metrics, so
+    /// that min |det J_e| includes the value the stop reports; not the samples or the
+    /// tracking error, since it is a trial point of the bisection, not an accepted step. A
+    /// point where even the model fails leaves the metrics as they were.
+    fn observe_stop(&mut self, ctx: &Context<'_>, q: &DVector<f64>) {
+        let _ = self.measure(ctx, q);
     }
 }
 
@@ -614,6 +679,7 @@ fn run(
         Integrator::Rk4 { step } => step,
         Integrator::DormandPrince { .. } => h_max.min(period * 1e-3),
     };
+    let mut cycle_steps = 0;
     for (t_event, is_cycle_end) in ctx.events() {
         while t < t_event {
             let remaining = t_event - t;
@@ -649,9 +715,14 @@ fn run(
                 let reg = c.regularity(&q_new).map_err(at(t_new))?;
                 let after = reg.det;
                 if before * after <= 0.0 || !after.is_finite() {
-                    return Err(ctx.locate_crossing(c, t, &q, &k1, h_try, before));
+                    let (error, stop) = ctx.locate_crossing(c, t, &q, &k1, h_try, before);
+                    if let Some(q_stop) = stop {
+                        state.observe_stop(ctx, &q_stop);
+                    }
+                    return Err(error);
                 }
                 if reg.ratio < ctx.options.singular_ratio {
+                    state.observe_stop(ctx, &q_new);
                     return Err(ctx.singular(t_new, Some(&q_new), after));
                 }
                 det_prev = Some(after);
@@ -661,8 +732,9 @@ fn run(
             k1 = k_new;
             state.run.steps += 1;
             state.observe(ctx, t, &q, &k1).map_err(at(t))?;
-            if state.run.steps >= ctx.options.max_steps {
-                return Err(TrajectoryError::StepLimit { time: t, steps: state.run.steps });
+            cycle_steps += 1;
+            if cycle_steps > ctx.options.max_steps_per_cycle {
+                return Err(TrajectoryError::StepLimit { time: t, steps: cycle_steps });
             }
             if let Some(violation) = state.check_limits(ctx, t, &q) {
                 if ctx.options.limit_policy == LimitPolicy::Error {
@@ -674,14 +746,93 @@ fn run(
         if is_cycle_end {
             state.run.metrics.closure_error.push(closure_error(&q, &ctx.q0, &ctx.options.periodic));
             state.run.cycle_starts.push(q.clone());
+            cycle_steps = 0;
         }
     }
+    let (x_end, _) = ctx.path.sample(t);
+    let end = ctx.model.point(&q).and_then(|x| x_end.minus(&x)).map_err(at(t))?;
+    state.run.metrics.end_error = Some(end.norm());
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::derivation::Derivation;
+    use crate::kinematics::Chain;
+    use crate::objective::Objective;
+    use crate::solve::{Law, LawSettings, Laws};
+    use crate::trajectory::{initial_configuration, Ellipse, Polyline};
+    use crate::Graph;
+
+    /// The paper's planar 3R with g = sin²q2 + sin²q3, the extended Jacobian, and the start
+    /// on `path` from `guess`.
+    fn planar3r_on(
+        path: &dyn Path,
+        guess: [f64; 3],
+    ) -> (Laws, Box<dyn VelocitySolver>, DVector<f64>) {
+        let mut g = Graph::new();
+        let (chain, task) = Chain::preset(&mut g, "planar3r").unwrap();
+        let model = chain.model(&mut g, task).unwrap();
+        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let laws = Laws::new(&g, &d, &[]).unwrap();
+        let law = laws.build(Law::ExtendedJacobian, &LawSettings::default()).unwrap();
+        let (x0, _) = path.sample(0.0);
+        let q0 =
+            initial_configuration(laws.model(), &x0, &DVector::from_row_slice(&guess)).unwrap().q;
+        (laws, law, q0)
+    }
+
+    #[test]
+    fn the_step_budget_is_per_cycle_and_long_runs_keep_a_bounded_trace() {
+        let circle = Ellipse::circle(&[1.5, 0.0], 0.5, TAU).unwrap();
+        let (laws, law, q0) = planar3r_on(&circle, [-0.9, 1.2, 0.9]);
+        // RK4 at T/40 (below the longest step T/32): exactly 40 steps a cycle, 240 in all.
+        let mut options =
+            Options::default().with_cycles(6).with_integrator(Integrator::Rk4 { step: TAU / 40.0 });
+        options.max_steps_per_cycle = 40;
+        options.max_samples = 50;
+        let run = simulate(&*law, laws.model(), &circle, &q0, &options).unwrap();
+        assert!(run.stopped.is_none(), "{:?}", run.stopped);
+        assert_eq!((run.steps, run.metrics.closure_error.len()), (240, 6));
+        // 241 points thinned to every 8th step: t = 0, T/5, …, 6T, within the bound.
+        let times: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
+        assert!(times.len() < 50 && times.len() > 25, "{} samples", times.len());
+        assert_eq!(times[0], 0.0);
+        assert!((times[times.len() - 1] - 6.0 * TAU).abs() < 1e-9, "{times:?}");
+        assert!(times.windows(2).all(|w| w[1] > w[0]));
+        // The end error is the tracking error at t = 6T: within RK4's error of a few 1e-9.
+        let end = run.metrics.end_error.unwrap();
+        assert!(end <= run.metrics.tracking_error_max && end < 1e-6, "{end}");
+        // A cycle that needs more steps than the budget stops within the first cycle.
+        options.max_steps_per_cycle = 30;
+        let run = simulate(&*law, laws.model(), &circle, &q0, &options).unwrap();
+        assert!(
+            matches!(run.stopped, Some(TrajectoryError::StepLimit { steps: 31, time }) if time < TAU),
+            "{:?}",
+            run.stopped
+        );
+        assert_eq!(run.metrics.end_error, None);
+    }
+
+    #[test]
+    fn min_det_je_includes_the_point_where_the_run_stops() {
+        // Example 5.1: a line through the origin meets q2 = q3 = 2π/3 at half time, where the
+        // extended Jacobian stops; the smallest |det J_e| seen is the one it stops on.
+        let line = Polyline::segment(&[1.2, 0.3], &[-1.2, -0.3], TAU).unwrap();
+        let (laws, law, q0) = planar3r_on(&line, [0.3, 1.4, 1.4]);
+        let run = simulate(&*law, laws.model(), &line, &q0, &Options::default()).unwrap();
+        let Some(TrajectoryError::Solve { source: SolveError::Algorithmic { det }, .. }) =
+            run.stopped
+        else {
+            panic!("{:?}", run.stopped)
+        };
+        // The law's J_e and the model's are the same matrix: equal to rounding.
+        let reported = det.abs();
+        assert!(reported < 1e-8, "{reported}");
+        let min = run.metrics.min_abs_det_je;
+        assert!((min - reported).abs() <= 1e-6 * reported, "{min} vs {reported}");
+    }
 
     #[test]
     fn closure_error_wraps_periodic_joints_only() {

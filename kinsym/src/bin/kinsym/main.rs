@@ -66,8 +66,9 @@ enum Command {
         #[arg(long, default_value = "kinsym-paper")]
         out: std::path::PathBuf,
     },
-    /// Run velocity laws along a closed task path for some cycles: closure error per cycle,
-    /// tracking error, min σ(J), min |det J_e|, max |G| (text or JSON, and an SVG figure).
+    /// Run velocity laws along a task path: a closed one for some cycles (closure error per
+    /// cycle), an open one once (end error); tracking error, min σ(J), min |det J_e|, max |G|
+    /// (text or JSON, and an SVG figure).
     Simulate(simulate::SimulateArgs),
     /// Print the generated Rust solver module (or, with --stats, its operation counts).
     Emit {

@@ -1,5 +1,6 @@
 //! `kinsym simulate`: run velocity laws along a closed task path for some cycles and report
-//! whether the joints come back (the paper's Example 4.3 experiment, on any robot).
+//! whether the joints come back (the paper's Example 4.3 experiment, on any robot), or along
+//! an open path once and report how far the tip ends from the path's end.
 //!
 //! The start is found by Newton on [f(q) ⊖ x(0); G(q)] = 0 from `--guess`, so it extremises g
 //! on its fibre; every law then starts from it. Laws run in parallel (rayon), with a progress
@@ -242,13 +243,14 @@ fn json_number(x: f64) -> Value {
     json!(x)
 }
 
-fn run_json(outcome: &Outcome) -> Value {
+/// One law's JSON object. A closed path reports the closure error of every cycle, an open one
+/// the end error instead (`null` if the law stopped before the end).
+fn run_json(outcome: &Outcome, closed: bool) -> Value {
     match &outcome.run {
         Ok(run) => {
             let m = &run.metrics;
-            json!({
+            let mut v = json!({
                 "law": outcome.law.name(),
-                "closure_error": m.closure_error,
                 "tracking_error_max": json_number(m.tracking_error_max),
                 "min_sigma_J": json_number(m.min_sigma_j),
                 "min_abs_det_Je": json_number(m.min_abs_det_je),
@@ -259,7 +261,13 @@ fn run_json(outcome: &Outcome) -> Value {
                 "q_final": run.q_final().as_slice(),
                 "stopped": run.stopped.as_ref().map(|e| e.to_string()),
                 "warnings": run.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-            })
+            });
+            if closed {
+                v["closure_error"] = json!(m.closure_error);
+            } else {
+                v["end_error"] = m.end_error.map_or(Value::Null, json_number);
+            }
+            v
         }
         Err(e) => json!({ "law": outcome.law.name(), "error": e }),
     }
@@ -273,35 +281,42 @@ fn sci(x: f64) -> String {
     }
 }
 
-fn text_table(outcomes: &[Outcome]) -> String {
-    let mut s = format!(
-        "{:<26} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  status\n",
-        "law",
-        "cycles",
-        "closure",
-        "max clos.",
-        "tracking",
-        "min σ(J)",
-        "min|detJe|",
-        "max |G|",
-        "max |q̇|"
-    );
+/// The table of every law: for a closed path the cycles completed and the closure error (last
+/// and largest), for an open path the end error instead; then the metrics common to both.
+fn text_table(outcomes: &[Outcome], closed: bool) -> String {
+    let mut s = if closed {
+        format!("{:<26} {:>6} {:>10} {:>10}", "law", "cycles", "closure", "max clos.")
+    } else {
+        format!("{:<26} {:>10}", "law", "end error")
+    };
+    s.push_str(&format!(
+        " {:>10} {:>10} {:>10} {:>10} {:>10}  status\n",
+        "tracking", "min σ(J)", "min|detJe|", "max |G|", "max |q̇|"
+    ));
     for o in outcomes {
         match &o.run {
             Ok(run) => {
                 let m = &run.metrics;
-                let last = m.closure_error.last().copied().unwrap_or(f64::NAN);
-                let max = m.closure_error.iter().copied().fold(f64::NAN, f64::max);
                 let status = match &run.stopped {
                     Some(e) => format!("stopped {e}"),
                     None => "ok".into(),
                 };
+                if closed {
+                    let last = m.closure_error.last().copied().unwrap_or(f64::NAN);
+                    let max = m.closure_error.iter().copied().fold(f64::NAN, f64::max);
+                    s.push_str(&format!(
+                        "{:<26} {:>6} {:>10} {:>10}",
+                        o.law.name(),
+                        m.closure_error.len(),
+                        sci(last),
+                        sci(max)
+                    ));
+                } else {
+                    let end = m.end_error.unwrap_or(f64::NAN);
+                    s.push_str(&format!("{:<26} {:>10}", o.law.name(), sci(end)));
+                }
                 s.push_str(&format!(
-                    "{:<26} {:>6} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  {status}\n",
-                    o.law.name(),
-                    m.closure_error.len(),
-                    sci(last),
-                    sci(max),
+                    " {:>10} {:>10} {:>10} {:>10} {:>10}  {status}\n",
                     sci(m.tracking_error_max),
                     sci(m.min_sigma_j),
                     sci(m.min_abs_det_je),
@@ -372,7 +387,10 @@ fn crossing_warnings(
 }
 
 /// The most cycles one run may ask for: enough for any repeatability study, and a bound on the
-/// per-cycle records every law keeps (an unbounded count filled memory before any output).
+/// per-cycle records every law keeps (q(kT) and its closure error, about 100 bytes a cycle for
+/// a 7-joint arm; an unbounded count filled memory before any output). The step budget is per
+/// cycle and the trace of samples is thinned to a fixed size (`Options`), so neither limits
+/// the count below this.
 const MAX_CYCLES: usize = 1_000_000;
 
 /// Runs `kinsym simulate`.
@@ -445,7 +463,8 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let guess = DVector::from_vec(guess);
     let reference = model.kinematics().pose(guess.as_slice()).context("the pose at --guess")?;
     let path = parse_path(&args.path, model.kind(), m, args.period, reference)?;
-    if !path.is_closed() && args.cycles > 1 {
+    let closed = path.is_closed();
+    if !closed && args.cycles > 1 {
         bail!("--cycles: the path '{}' is open and runs once", args.path);
     }
     let (x0, _) = path.sample(0.0);
@@ -539,24 +558,33 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     }
     match args.format {
         Format::Json => {
-            let v = Value::Array(outcomes.iter().map(run_json).collect());
+            let v = Value::Array(outcomes.iter().map(|o| run_json(o, closed)).collect());
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Text => {
             let q0: Vec<String> = start.q.iter().map(|v| format!("{v:.6}")).collect();
+            let (duration, measure) = if closed {
+                (
+                    format!("{} cycle(s) of period {:.6}", args.cycles, args.period),
+                    "closure = ‖q(kT) − q(0)‖ in rad",
+                )
+            } else {
+                (
+                    format!("open, run once in {:.6}", args.period),
+                    "end error = ‖x(T) ⊖ f(q(T))‖ at the end of the path, in task units",
+                )
+            };
             writeln!(
                 out,
-                "robot {}, objective {}, path {}, {} cycle(s) of period {:.6}\nq(0) = ({}) on G = 0{extremum} (Newton: {} iterations, residual {:.1e})\nclosure = ‖q(kT) − q(0)‖ in rad\n",
+                "robot {}, objective {}, path {}, {duration}\nq(0) = ({}) on G = 0{extremum} (Newton: {} iterations, residual {:.1e})\n{measure}\n",
                 p.robot,
                 p.objective,
                 args.path,
-                args.cycles,
-                args.period,
                 q0.join(", "),
                 start.iterations,
                 start.residual
             )?;
-            out.write_all(text_table(&outcomes).as_bytes())?;
+            out.write_all(text_table(&outcomes, closed).as_bytes())?;
         }
     }
     if let Some(file) = &args.plot {
