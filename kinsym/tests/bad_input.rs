@@ -199,6 +199,8 @@ fn rows() -> Vec<Row> {
         row("degenerate ellipse", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "ellipse:1.5,0,0.5,0"], &[], "the second semi-axis must be finite and positive, got 0"),
         row("unknown parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=1,r9=2"], &[], "--param r9: the robot has no parameter 'r9' (its parameters: r1)"),
         row("joint given as parameter", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=1,q1=2"], &[], "--param q1: is a joint; give joint values with --at"),
+        row("derive with an unknown parameter", &["derive", "--robot", "planar3r", "--objective", OBJ, "--param", "zz=2"], &[], "--param zz: the robot has no parameter 'zz' (its parameters: none)"),
+        row("derive with a joint as parameter", &["derive", "--robot", "planar:r1,1,1", "--objective", OBJ, "--param", "q2=1"], &[], "--param q2: is a joint; give joint values with --at"),
         row("parameter given twice", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "r1=1,r1=2"], &[], "--param: r1 is given twice"),
         row("parameter without a name", &["eval", "--robot", "planar:r1,1,1", "--objective", OBJ, "--at", "0.1,0.2,0.3", "--param", "=1"], &[], "--param: a name is missing before '=1'"),
         row("orientation path on a position task", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", "cone:0.3"], &[], "--path cone: an orientation path, but this task has 2 coordinates, not an orientation"),
