@@ -299,7 +299,7 @@ pub fn derivation_with_params(
         }
         Format::Latex => {
             let mut s = format!(
-                "% robot {robot}, task {}, objective {} ({sense})\n\\begin{{align*}}\n",
+                "% robot {robot}, task {}, objective {} ({sense})\n",
                 model.task.name(),
                 d.objective.source()
             );
@@ -309,6 +309,7 @@ pub fn derivation_with_params(
             if let Some(note) = &note {
                 s.push_str(&format!("% note: {note}\n"));
             }
+            s.push_str("\\begin{align*}\n");
             for sec in &secs {
                 s.push_str(&format!("% {}\n", sec.title));
                 for row in &sec.rows {
