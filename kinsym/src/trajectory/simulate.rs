@@ -556,13 +556,18 @@ impl State {
         let samples = &mut self.run.samples;
         samples.push(sample);
         if samples.len() >= ctx.options.max_samples {
-            // Keep the samples at multiples of twice the stride (t = 0 among them).
+            // Keep the samples at multiples of twice the stride (t = 0 among them); the newest
+            // may go, and then stays at hand as the last step.
+            let newest = samples.last().cloned();
             let mut k = 0;
             samples.retain(|_| {
                 k += 1;
                 (k - 1) % 2 == 0
             });
             self.sample_stride *= 2;
+            if samples.last().map(|s| s.t) != newest.as_ref().map(|s| s.t) {
+                self.unrecorded = newest;
+            }
         }
         Ok(())
     }
@@ -801,6 +806,17 @@ mod tests {
         assert_eq!(times[0], 0.0);
         assert!((times[times.len() - 1] - 6.0 * TAU).abs() < 1e-9, "{times:?}");
         assert!(times.windows(2).all(|w| w[1] > w[0]));
+        // Whatever the bound, the trace ends at the last step, q_final.
+        let last = run.q_final().clone();
+        for max_samples in [2, 3, 7, 16, 24, 61] {
+            options.max_samples = max_samples;
+            let thinned = simulate(&*law, laws.model(), &circle, &q0, &options).unwrap();
+            let t_last = thinned.samples.last().map(|s| s.t);
+            assert_eq!(t_last, Some(6.0 * TAU), "max_samples {max_samples}");
+            assert!(thinned.samples.len() <= max_samples, "max_samples {max_samples}");
+            assert_eq!(thinned.q_final(), &last, "max_samples {max_samples}");
+        }
+        options.max_samples = 50;
         // The end error is the tracking error at t = 6T: within RK4's error of a few 1e-9.
         let end = run.metrics.end_error.unwrap();
         assert!(end <= run.metrics.tracking_error_max && end < 1e-6, "{end}");
