@@ -6,8 +6,9 @@
 //! root, Yoshikawa's index), `joint_centering` (−Σ (qᵢ − midᵢ)², midpoints (lower + upper)/2
 //! of the joint limits as exact expressions, so a spec's `"pi/2"` stays π/2; a joint without
 //! limits has no range to centre in and gets midpoint 0, its zero position, which
-//! [`Objective::uncentred_joints`] reports and the CLI states), or any expression of the parser's syntax in the joint
-//! angles and the robot's parameters, where the built-in names may appear as terms
+//! [`Objective::uncentred_joints`] reports and the CLI states), or any expression of the
+//! parser's syntax in the joint angles and the robot's parameters, where the built-in names
+//! may appear as terms
 //! (`manipulability2 - q1^2`). A `max:` or `min:` prefix states the sense; the derivation's
 //! constraint G = 0 holds at both kinds of extrema, so the sense only documents intent and
 //! chooses the sign of the gradient for the null-space law.
