@@ -74,6 +74,122 @@ fn derive_formats_latex_and_json() {
     assert!(v["quantities"].as_array().unwrap().iter().any(|q| q["name"] == "G"));
 }
 
+/// The quantities of `kinsym derive --format json` by name, as plain expression text.
+#[track_caller]
+fn derive_json_quantities(args: &[&str]) -> (Value, Vec<(String, String)>) {
+    let mut all = vec!["derive", "--format", "json"];
+    all.extend(args);
+    let (ok, out, err) = kinsym(&all);
+    assert!(ok, "derive failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let quantities = v["quantities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| (q["name"].as_str().unwrap().to_owned(), q["expr"].as_str().unwrap().to_owned()))
+        .collect();
+    (v, quantities)
+}
+
+#[test]
+fn derive_applies_param_values() {
+    // The symbolic robot with r1 = 2, r2 = 0.8 against the robot with those lengths written
+    // in: the same closed forms (g and det JJᵀ keep their sum-of-squared-minors form, written
+    // differently, so they are compared by value at a few configurations).
+    let symbolic = ["--robot", "planar:r1,r2,1", "--objective", "manipulability2"];
+    let mut with_values = symbolic.to_vec();
+    with_values.extend(["--param", "r1=2,r2=0.8"]);
+    let (header, substituted) = derive_json_quantities(&with_values);
+    assert_eq!(header["params"], serde_json::json!({"r1": "2", "r2": "4/5"}));
+    let (_, literal) =
+        derive_json_quantities(&["--robot", "planar:2,0.8,1", "--objective", "manipulability2"]);
+    assert_eq!(substituted.len(), literal.len());
+    for ((name, s), (literal_name, l)) in substituted.iter().zip(&literal) {
+        assert_eq!(name, literal_name);
+        assert!(!s.contains("r1") && !s.contains("r2"), "{name} = {s}");
+        if name == "g" || name == "det JJᵀ" {
+            let mut g = kinsym::Graph::new();
+            let (s, l) = (
+                kinsym::parse::parse(&mut g, s).unwrap(),
+                kinsym::parse::parse(&mut g, l).unwrap(),
+            );
+            for q in [[0.3, 0.7, -0.4], [1.1, -2.0, 0.25], [-0.6, 0.1, 2.9]] {
+                let at = [("q1", q[0]), ("q2", q[1]), ("q3", q[2])];
+                let (vs, vl) = (
+                    kinsym::eval::evaluate(&g, s, &at).unwrap(),
+                    kinsym::eval::evaluate(&g, l, &at).unwrap(),
+                );
+                // Sums of a few O(1) products: agreement to rounding.
+                assert!(
+                    (vs - vl).abs() <= 1e-12 * (1.0 + vl.abs()),
+                    "{name} at {q:?}: {vs} vs {vl}"
+                );
+            }
+        } else {
+            assert_eq!(s, l, "{name}");
+        }
+    }
+    let (ok, text, _) = kinsym(&[&["derive"], &with_values[..]].concat());
+    assert!(ok && text.lines().nth(2) == Some("parameters r1 = 2, r2 = 4/5"), "{text}");
+    // A name the robot does not have: the same message as eval's.
+    let mut unknown = vec!["derive", "--robot", "planar3r", "--objective", "sin_sq(2,3)"];
+    unknown.extend(["--param", "zz=2"]);
+    check_error(&unknown, "--param zz: the robot has no parameter 'zz' (its parameters: none)");
+    let (ok, _, eval_err) = kinsym(&[
+        "eval",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--param",
+        "zz=2",
+        "--at",
+        "0,0,0",
+    ]);
+    let (_, _, derive_err) = kinsym(&unknown);
+    assert!(!ok && eval_err == derive_err, "{eval_err} vs {derive_err}");
+}
+
+#[test]
+fn joint_centering_states_its_zero_midpoints_and_keeps_limits_exact() {
+    // A spec whose first joint has limits −π/4…5π/4 (midpoint π/2) and whose last has none:
+    // the midpoint stays π/2 (not 7853981633974483/5000000000000000), and the joint without
+    // limits is named in a warning on stderr and a note in derive's output.
+    let spec = std::env::temp_dir().join(format!("kinsym-centering-{}.toml", std::process::id()));
+    std::fs::write(
+        &spec,
+        "convention = \"planar\"\n[[joint]]\nlength = 1\nlimits = [\"-pi/4\", \"5*pi/4\"]\n\
+         [[joint]]\nlength = 1\nlimits = [-1, 0.2]\n[[joint]]\nname = \"wrist\"\nlength = 1\n",
+    )
+    .unwrap();
+    let robot = spec.to_str().unwrap();
+    let args = ["derive", "--robot", robot, "--objective", "joint_centering"];
+    let (ok, text, err) = kinsym(&args);
+    let warning = "joint_centering: joint wrist has no limits, so its midpoint is taken as 0";
+    assert!(ok && err.starts_with(&format!("warning: {warning}")), "{err}");
+    assert!(
+        text.lines().nth(2).is_some_and(|l| l.starts_with(&format!("note: {warning}"))),
+        "{text}"
+    );
+    let g = text.lines().find(|l| l.trim_start().starts_with("g = ")).unwrap_or_default();
+    assert_eq!(g.trim(), "g = −(q3² + (2/5 + q2)² + (−π/2 + q1)²)");
+    let (_, json, _) = kinsym(&[&args[..], &["--format", "json"]].concat());
+    std::fs::remove_file(&spec).unwrap();
+    let v: Value = serde_json::from_str(&json).unwrap();
+    assert!(v["notes"][0].as_str().unwrap().starts_with(warning), "{json}");
+    // Every subcommand that derives warns (puma7's turntable q1 has no limits); a robot whose
+    // joints all have limits does not.
+    let eval = |robot: &str, at: &str| {
+        kinsym(&["eval", "--robot", robot, "--objective", "joint_centering", "--at", at])
+    };
+    let (ok, _, err) = eval("puma7", "0.1,0.2,0.3,0.1,0.2,0.3,0.4");
+    assert!(ok && err.starts_with("warning: joint_centering: joint q1 has no limits"), "{err}");
+    let (ok, _, err) = eval("planar3r", "0.1,0.2,0.3");
+    assert!(ok && err.contains("joints q1, q2, q3 have no limits"), "{err}");
+    let (ok, _, err) = eval("iiwa7", "0.1,0.2,0.3,0.1,0.2,0.3,0.4");
+    assert!(ok && err.is_empty(), "{err}");
+}
+
 /// Checks the keys and shapes of `kinsym eval` output for an n-joint, m-task robot.
 #[track_caller]
 fn check_eval(args: &[&str], n: usize, m: usize, has_f: bool) -> Value {
@@ -525,6 +641,81 @@ fn simulate_stops_at_the_algorithmic_singularity() {
         "{first}"
     );
     assert!(out.lines().any(|l| l.starts_with("dls ") && l.ends_with("ok")), "{out}");
+}
+
+#[test]
+fn simulate_reports_the_end_error_of_open_paths() {
+    // The line through the origin of Example 5.1: open, so no closure and no cycles, but the
+    // distance from the tip to the end of the line; (4.3) stops half way and has none.
+    let args = [
+        "simulate",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--path",
+        "line:1.2,0.3,-1.2,-0.3",
+        "--guess",
+        "0.3,1.4,1.4",
+        "--law",
+        "extended_jacobian,dls",
+    ];
+    let (ok, text, _) = kinsym(&args);
+    assert!(!ok);
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    assert!(
+        header.ends_with("path line:1.2,0.3,-1.2,-0.3, open, run once in 6.283185"),
+        "{header}"
+    );
+    assert!(!text.contains("closure") && !text.contains("cycle"), "{text}");
+    assert!(text.contains("end error = ‖x(T) ⊖ f(q(T))‖ at the end of the path"), "{text}");
+    let table = text.lines().find(|l| l.starts_with("law ")).unwrap_or_default();
+    assert!(table.split_whitespace().take(3).eq(["law", "end", "error"]), "{table}");
+    let (_, json, _) = kinsym(&[&args[..], &["--format", "json"]].concat());
+    let runs: Vec<Value> = serde_json::from_str(&json).unwrap();
+    let (ej, dls) = (&runs[0], &runs[1]);
+    assert!(ej.get("closure_error").is_none() && dls.get("closure_error").is_none(), "{json}");
+    assert!(ej["end_error"].is_null(), "{ej}");
+    // DLS's end error against the forward kinematics of its final q, by hand.
+    let q: Vec<f64> =
+        dls["q_final"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    let (x, y) = (a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin());
+    let by_hand = (x + 1.2).hypot(y + 0.3);
+    let end = dls["end_error"].as_f64().unwrap();
+    assert!(by_hand > 1e-4 && (end - by_hand).abs() <= 1e-12, "{end} vs {by_hand}");
+    // min |det J_e| includes the point (4.3) stopped on: the value its stop reason gives.
+    let stopped = ej["stopped"].as_str().unwrap();
+    let det: f64 = stopped.rsplit("det J_e = ").next().unwrap().parse().unwrap();
+    let min = ej["min_abs_det_Je"].as_f64().unwrap();
+    assert!(det.abs() < 1e-8 && (min - det.abs()).abs() <= 1e-6 * det.abs(), "{min} vs {stopped}");
+}
+
+#[test]
+fn readme_wrist4_cone_example_starts_at_a_maximum() {
+    // README's wrist4 example, as written there: q(0) must maximise manipulability2 on its
+    // fibre (no warning), and (4.3) close where the pseudoinverse drifts.
+    let readme = include_str!("../../README.md");
+    let command = readme
+        .lines()
+        .find(|l| l.contains("simulate --robot wrist4"))
+        .expect("README has the wrist4 example");
+    let args: Vec<&str> = command
+        .split(" -- ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .map(|a| a.trim_matches('"'))
+        .collect();
+    let (ok, text, err) = kinsym(&args);
+    assert!(ok && err.is_empty(), "{command}: {err}");
+    assert!(text.contains("a maximum of g on its fibre"), "{text}");
+    let closure = |law: &str| -> f64 {
+        let row = text.lines().find(|l| l.starts_with(law)).unwrap_or_default();
+        row.split_whitespace().nth(2).unwrap().parse().unwrap()
+    };
+    assert!(closure("extended_jacobian") < 1e-8 && closure("pseudoinverse") > 0.1, "{text}");
 }
 
 #[test]
