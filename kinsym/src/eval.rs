@@ -54,6 +54,64 @@ struct LinearAngle {
     rest: Vec<ExprId>,
 }
 
+/// A tape under construction.
+#[derive(Default)]
+struct Builder {
+    ops: Vec<Op>,
+    /// Every symbol read, raw or reduced.
+    symbols: Vec<SymbolId>,
+    /// The symbols read raw.
+    raw_symbols: Vec<SymbolId>,
+    /// The slot of each reduced symbol, read once.
+    wrapped: Vec<(SymbolId, u32)>,
+    /// The slot of each reduced argument, shared by its sine and cosine.
+    reduced_args: Vec<(ExprId, u32)>,
+}
+
+impl Builder {
+    fn push(&mut self, op: Op) -> u32 {
+        self.ops.push(op);
+        (self.ops.len() - 1) as u32
+    }
+
+    /// The slot of `sym` reduced to (−π, π].
+    fn wrapped(&mut self, sym: SymbolId) -> u32 {
+        if let Some(&(_, w)) = self.wrapped.iter().find(|(s, _)| *s == sym) {
+            return w;
+        }
+        self.symbols.push(sym);
+        let w = self.push(Op::Wrapped(sym.index()));
+        self.wrapped.push((sym, w));
+        w
+    }
+
+    /// The slot of Σ kᵢ·wrap(xᵢ) + rest for the argument `arg` of shape `angle`; `slot` holds
+    /// the slots of the nodes compiled so far (the rest's terms among them).
+    fn reduced_argument(&mut self, arg: ExprId, angle: &LinearAngle, slot: &[u32]) -> u32 {
+        if let Some(&(_, a)) = self.reduced_args.iter().find(|(e, _)| *e == arg) {
+            return a;
+        }
+        let mut terms = angle.terms.iter().map(|&(sym, k)| {
+            let w = self.wrapped(sym);
+            if k == 1 {
+                w
+            } else {
+                let kc = self.push(Op::Const(k as f64));
+                self.push(Op::Mul(kc, w))
+            }
+        });
+        // `linear_angle` returns at least one symbol term.
+        let first = terms.next().unwrap_or(u32::MAX);
+        let rest: Vec<u32> = terms.collect();
+        let mut acc = first;
+        for t in rest.into_iter().chain(angle.rest.iter().map(|t| slot[t.index()])) {
+            acc = self.push(Op::Add(acc, t));
+        }
+        self.reduced_args.push((arg, acc));
+        acc
+    }
+}
+
 /// `arg` as Σ kᵢ·xᵢ + (constants and multiples of π), with integer kᵢ; `None` for any other
 /// shape (a product of symbols, q/2, a function) and for an argument without symbols.
 fn linear_angle(graph: &Graph, arg: ExprId) -> Option<LinearAngle> {
@@ -109,82 +167,42 @@ impl Tape {
             }
         }
         let mut slot = vec![u32::MAX; len];
-        let mut ops = Vec::with_capacity(order.len());
-        let push = |ops: &mut Vec<Op>, op: Op| {
-            ops.push(op);
-            (ops.len() - 1) as u32
-        };
-        let mut symbols = Vec::new();
-        let mut raw_symbols = Vec::new();
-        let mut wrapped: Vec<(SymbolId, u32)> = Vec::new();
-        let mut reduced_args: Vec<(ExprId, u32)> = Vec::new();
+        let mut b = Builder::default();
         for id in order.into_iter().filter(|id| needed[id.index()]) {
             let s = match graph.node(id) {
-                Node::Const(c) => push(&mut ops, Op::Const(c.to_f64())),
+                Node::Const(c) => b.push(Op::Const(c.to_f64())),
                 Node::Sym(sym) => {
-                    symbols.push(*sym);
-                    raw_symbols.push(*sym);
-                    push(&mut ops, Op::Sym(sym.index()))
+                    b.symbols.push(*sym);
+                    b.raw_symbols.push(*sym);
+                    b.push(Op::Sym(sym.index()))
                 }
                 Node::Add(terms) => {
                     let mut acc = slot[terms[0].index()];
                     for t in &terms[1..] {
-                        acc = push(&mut ops, Op::Add(acc, slot[t.index()]));
+                        acc = b.push(Op::Add(acc, slot[t.index()]));
                     }
                     acc
                 }
                 Node::Mul(factors) => {
                     let mut acc = slot[factors[0].index()];
                     for f in &factors[1..] {
-                        acc = push(&mut ops, Op::Mul(acc, slot[f.index()]));
+                        acc = b.push(Op::Mul(acc, slot[f.index()]));
                     }
                     acc
                 }
-                Node::Pow(base, n) => push(&mut ops, Op::Powi(slot[base.index()], *n)),
-                Node::Func(f, arg) => match &reduced[id.index()] {
-                    Some(angle) => {
-                        // sin and cos of one argument share its reduced value.
-                        let a = match reduced_args.iter().find(|(e, _)| e == arg) {
-                            Some(&(_, a)) => a,
-                            None => {
-                                let mut acc: Option<u32> = None;
-                                for &(sym, k) in &angle.terms {
-                                    let w = match wrapped.iter().find(|(s, _)| *s == sym) {
-                                        Some(&(_, w)) => w,
-                                        None => {
-                                            symbols.push(sym);
-                                            let w = push(&mut ops, Op::Wrapped(sym.index()));
-                                            wrapped.push((sym, w));
-                                            w
-                                        }
-                                    };
-                                    let term = if k == 1 {
-                                        w
-                                    } else {
-                                        let kc = push(&mut ops, Op::Const(k as f64));
-                                        push(&mut ops, Op::Mul(kc, w))
-                                    };
-                                    acc = Some(match acc {
-                                        Some(a) => push(&mut ops, Op::Add(a, term)),
-                                        None => term,
-                                    });
-                                }
-                                let mut a = acc.unwrap_or(u32::MAX);
-                                for t in &angle.rest {
-                                    a = push(&mut ops, Op::Add(a, slot[t.index()]));
-                                }
-                                reduced_args.push((*arg, a));
-                                a
-                            }
-                        };
-                        push(&mut ops, Op::Func(*f, a))
-                    }
-                    None => push(&mut ops, Op::Func(*f, slot[arg.index()])),
-                },
+                Node::Pow(base, n) => b.push(Op::Powi(slot[base.index()], *n)),
+                Node::Func(f, arg) => {
+                    let a = match &reduced[id.index()] {
+                        Some(angle) => b.reduced_argument(*arg, angle, &slot),
+                        None => slot[arg.index()],
+                    };
+                    b.push(Op::Func(*f, a))
+                }
             };
             slot[id.index()] = s;
         }
         let outputs = roots.iter().map(|r| slot[r.index()]).collect();
+        let Builder { ops, mut symbols, mut raw_symbols, .. } = b;
         symbols.sort_unstable();
         symbols.dedup();
         raw_symbols.sort_unstable();
