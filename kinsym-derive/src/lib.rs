@@ -13,8 +13,47 @@
 //! `objective`, and optionally `task`, `base` and `tip`. The struct gets the generated solver's
 //! associated functions (`qdot`, `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
 //! `extended_jacobian`, `solver`), the same code `generated/`'s build script and `kinsym emit`
-//! produce. Every problem is a compile error at the offending attribute value. The generated
-//! code uses `::kinsym::solve::SolveError`, so users depend on `kinsym` too.
+//! produce. Every problem is a compile error at the offending attribute value.
+//!
+//! `jacobian` is row-major, `[[f64; n]; m]`: row i holds ∂xᵢ/∂q for task coordinate i, the
+//! order of ẋ. For a pose task ẋ is the twist in the base frame, the linear velocity of the tip
+//! point first and then the angular velocity; the docs of the struct's `jacobian` say which
+//! coordinates its task has.
+//!
+//! The safe solver `solver()` returns is of a type the derive generates in a hidden module; its
+//! name is `kinsym::SolverOf<Planar3r>` (the derive implements `kinsym::Derived` for the
+//! struct). It checks its inputs and the determinant and implements
+//! `kinsym::solve::VelocitySolver` on static vectors:
+//!
+//! ```
+//! # #[derive(kinsym_derive::Solver)]
+//! # #[kinsym(robot = "planar:1,1,1", objective = "sin(q2)^2 + sin(q3)^2")]
+//! # struct Planar3r;
+//! use kinsym::nalgebra::{Vector2, Vector3, U2, U3};
+//! use kinsym::solve::VelocitySolver;
+//!
+//! struct Controller {
+//!     law: kinsym::SolverOf<Planar3r>,
+//! }
+//!
+//! let c = Controller { law: Planar3r::solver() };
+//! let q = [0.3, 0.8, 0.8];
+//! let qdot = c.law.solve(&q, &[0.1, 0.2]).unwrap();
+//! let same = VelocitySolver::<U3, U2>::qdot(&c.law, &Vector3::from(q), &Vector2::new(0.1, 0.2));
+//! assert_eq!(same.unwrap().as_slice(), &qdot[..]);
+//!
+//! // Row-major: the first row is ∂x/∂q of the tip x = cos q1 + cos(q1+q2) + cos(q1+q2+q3).
+//! let j = Planar3r::jacobian(&q);
+//! let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+//! let dx = [-a.sin() - b.sin() - c.sin(), -b.sin() - c.sin(), -c.sin()];
+//! for (entry, expected) in j[0].iter().zip(dx) {
+//!     assert!((entry - expected).abs() < 1e-14);
+//! }
+//! ```
+//!
+//! The generated code names only kinsym's runtime (`SolveError`, `VelocitySolver`,
+//! nalgebra), so a user's crate depends on `kinsym = { default-features = false }` next to
+//! this crate; the symbolic engine is built for the macro alone, on the host.
 
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few
 // invariants that cannot fail carry a local allow saying why).

@@ -1,52 +1,91 @@
 //! kinsym: symbolic derivation of extended-Jacobian inverse-kinematics solvers for
 //! kinematically redundant robot arms (Baillieul, 1985).
 //!
-//! The crate is layered; each module uses only those listed before it:
-//! [`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`mod@diff`]
-//! (derivatives), [`eval`] (the floating-point interpreter), [`parse`] (text to expressions),
-//! [`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
-//! display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).
+//! Two builds: the default features (`symbolic`, `cli`) are the whole tool; without them
+//! (`default-features = false`) kinsym is the small runtime that generated solvers name:
+//! [`solve`] (`SolveError`, the `VelocitySolver` trait, the numeric laws), [`Derived`] and
+//! [`SolverOf`] for the derive's solver type, and [`nalgebra`].
+#![cfg_attr(
+    feature = "symbolic",
+    doc = "\n\nThe crate is layered; each module uses only those listed before it:
+[`number`] (exact rationals), [`expr`] (the hash-consed expression DAG), [`mod@diff`]
+(derivatives), [`eval`] (the floating-point interpreter), [`parse`] (text to expressions),
+[`poly`] (exact polynomials), [`simplify`] (the canonical trigonometric normal form and the
+display form) and [`mod@print`] (Unicode, plain ASCII, LaTeX and let-form listings).\n\n"
+)]
 #![deny(missing_docs)]
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few
 // invariants that cannot fail carry a local allow saying why).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
-#![doc = include_str!("../../README.md")]
+// The README is the crate page of the full build; its examples are doctests of the symbolic API.
+#![cfg_attr(feature = "symbolic", doc = include_str!("../../README.md"))]
+// The runtime's docs still mention the symbolic items it leaves out (the laws on a derivation,
+// the trajectory engine); the full build's docs resolve every one of those links.
+#![cfg_attr(not(feature = "symbolic"), allow(rustdoc::broken_intra_doc_links))]
 
 // Lets the checked-in generated kernel of the report name `::kinsym::…` paths exactly as
 // generated code outside this crate does.
 extern crate self as kinsym;
 
+#[cfg(feature = "symbolic")]
 pub mod cse;
+#[cfg(feature = "symbolic")]
 pub mod derivation;
+#[cfg(feature = "symbolic")]
 pub mod diff;
+#[cfg(feature = "symbolic")]
 pub mod emit;
+#[cfg(feature = "symbolic")]
 pub mod eval;
+#[cfg(feature = "symbolic")]
 pub mod evaluation;
+#[cfg(feature = "symbolic")]
 pub mod expr;
+#[cfg(feature = "symbolic")]
 pub mod kinematics;
 #[cfg(feature = "cli")]
 pub mod map;
+#[cfg(feature = "symbolic")]
 pub mod matrix;
+#[cfg(feature = "symbolic")]
 pub mod number;
+#[cfg(feature = "symbolic")]
 pub mod objective;
+#[cfg(feature = "symbolic")]
 pub mod output;
+#[cfg(feature = "symbolic")]
 pub mod parse;
 #[cfg(feature = "cli")]
 pub mod plot;
+#[cfg(feature = "symbolic")]
 pub mod poles;
+#[cfg(feature = "symbolic")]
 pub mod poly;
+#[cfg(feature = "symbolic")]
 pub mod print;
+#[cfg(feature = "symbolic")]
 pub mod rational;
 #[cfg(feature = "cli")]
 pub mod report;
+#[cfg(feature = "symbolic")]
 pub mod show;
+#[cfg(feature = "symbolic")]
 pub mod simplify;
 pub mod solve;
+#[cfg(feature = "symbolic")]
 pub mod trajectory;
 
+#[cfg(feature = "symbolic")]
 pub use diff::diff;
+#[cfg(feature = "symbolic")]
 pub use expr::{cos, sin, Context, Ex, ExprError, ExprId, Func, Graph, Node, SymbolId};
+#[cfg(feature = "symbolic")]
 pub use number::Rational;
+
+/// The linear-algebra crate of [`solve`]'s vectors and matrices, for naming them in the version
+/// kinsym uses (`kinsym::nalgebra::SVector<f64, 3>`) without a dependency of one's own.
+pub use nalgebra;
+pub use solve::{Derived, SolverOf};
 
 /// Re-exports for generated code, which spells every path out from `::kinsym`. Not public API.
 #[doc(hidden)]

@@ -608,7 +608,7 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         "Joint velocity of the extended Jacobian (4.3), q̇ = J_e⁻¹ [ẋ; 0] — by Cramer's rule or by\n\
          the generalised-inverse form (5.2)–(5.3), whichever is cheaper — and det J_e.\n\n\
          Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,\n\
-         or use [`Solver`], which does.\n\n\
+         or use [`Solver`], which does. ẋ is in the task coordinates of [`jacobian`].\n\n\
          Cost: {}.",
         k.qdot_op_count()
     ));
@@ -630,7 +630,11 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
     let (q_pattern_b, x_pattern_b) = (&scaled.patterns[0], &scaled.patterns[1]);
     let (nl, ml, rl) = (int(n), int(m), int(r));
     let jacobian = function(
-        "The task Jacobian J (m rows of n entries).",
+        &format!(
+            "The task Jacobian J, row-major (m rows of n entries): ẋ = J·q̇, and row\n\
+             `jacobian(q)[i]` gives entry i of {}.",
+            model.task.coordinates()
+        ),
         "jacobian",
         n,
         &k.jacobian,

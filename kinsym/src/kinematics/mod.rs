@@ -89,6 +89,27 @@ impl Task {
         }
     }
 
+    /// The task coordinates in order (the rows of J, the entries of ẋ), for documentation.
+    /// Linear quantities are those of the tip point, the origin of the tip frame; everything
+    /// is in base coordinates, as [`Chain::model`] builds J.
+    pub fn coordinates(self) -> &'static str {
+        match self {
+            Task::PlanarPosition => {
+                "ẋ = (ẋ, ẏ), the velocity of the tip point in the base xy plane"
+            }
+            Task::PlanarPose => {
+                "ẋ = (ẋ, ẏ, φ̇), the velocity of the tip point in the base xy plane, then the rate \
+                 of the tip angle φ about the base z axis"
+            }
+            Task::Position => "ẋ = (ẋ, ẏ, ż), the velocity of the tip point in the base frame",
+            Task::Orientation => "ẋ = ω, the angular velocity of the tip in the base frame",
+            Task::Pose => {
+                "ẋ = (v, ω), the twist in the base frame: the linear velocity v of the tip point \
+                 first, then the angular velocity ω"
+            }
+        }
+    }
+
     /// Every task, in a fixed order.
     pub const ALL: [Task; 5] =
         [Task::PlanarPosition, Task::PlanarPose, Task::Position, Task::Orientation, Task::Pose];

@@ -9,7 +9,7 @@ pub const TASK_DIM: usize = 2;
 /// the generalised-inverse form (5.2)–(5.3), whichever is cheaper — and det J_e.
 ///
 /// Branch-free: at a singularity det J_e = 0 and q̇ is not finite; check the determinant,
-/// or use [`Solver`], which does.
+/// or use [`Solver`], which does. ẋ is in the task coordinates of [`jacobian`].
 ///
 /// Cost: 3 sin_cos, 29 add/sub, 49 mul, 1 div, 2 neg, 0 other functions (81 arithmetic ops).
 #[must_use]
@@ -90,7 +90,8 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let qdot3 = t15 * ((t18 * t10) - (t17 * t10));
     ([qdot1, qdot2, qdot3], 2.0 * t14, t20 * (((t7 * t7) + (t10 * t10)).sqrt()))
 }
-/// The task Jacobian J (m rows of n entries).
+/// The task Jacobian J, row-major (m rows of n entries): ẋ = J·q̇, and row
+/// `jacobian(q)[i]` gives entry i of ẋ = (ẋ, ẏ), the velocity of the tip point in the base xy plane.
 #[must_use]
 pub fn jacobian(q: &[f64; 3]) -> [[f64; 3]; 2] {
     let [q1, q2, q3] = *q;

@@ -26,6 +26,7 @@
 //! Errors: every law returns [`SolveError`] rather than a non-finite velocity, naming the
 //! singularity (kinematic: σ_min(J); algorithmic: det J_e) and its value.
 
+#[cfg(feature = "symbolic")]
 mod catalog;
 mod dense;
 mod dls;
@@ -35,24 +36,30 @@ mod linalg;
 mod model;
 mod nullspace;
 mod pinv;
+#[cfg(feature = "symbolic")]
 mod symbolic;
+#[cfg(feature = "symbolic")]
 mod tape;
 mod task;
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
+#[cfg(feature = "symbolic")]
 pub use catalog::{BoxedLaw, Law, LawSettings, Laws};
 pub use dense::{extended_jacobian_qdot, generalized_inverse_qdot, pseudo_inverse};
 pub use dls::{DampedLeastSquares, Damping};
 pub use extended::{ExtendedJacobianNumeric, Stencil};
 pub use functional::{FnRelation, FunctionalConstraint, LinearRelation, Relation};
+#[cfg(feature = "symbolic")]
 pub(crate) use linalg::null_basis;
 pub use linalg::{hadamard_ratio, is_singular, sigma_min, SvdAlloc};
 pub use model::{Linearization, Model};
 pub use nullspace::NullSpaceGradient;
 pub use pinv::PseudoInverse;
+#[cfg(feature = "symbolic")]
 pub use symbolic::{ExtendedJacobian, GeneralizedInverse, SymbolicModel};
+#[cfg(feature = "symbolic")]
 pub use tape::{TapeFunction, TapeKinematics};
 pub use task::{
     rotation_vector, ObjectiveFunction, PoseTask, TaskFunction, TaskKind, TaskPoint, VectorTask,
@@ -204,6 +211,24 @@ where
     /// and its Hadamard ratio (how close to singular it is, whatever the units of the rows).
     fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError>;
 }
+
+/// A type `#[derive(kinsym_derive::Solver)]` generated a solver for: the trait names that
+/// solver's type, which lives in a module the derive keeps out of sight.
+///
+/// Write the type as [`SolverOf<Planar3r>`](SolverOf) (or `<Planar3r as Derived>::Solver`);
+/// `Planar3r::solver()` returns one. It is the generated `Solver` of `kinsym emit`: a public
+/// `min_relative_det`, `solve(&q, &xdot)` on arrays, and [`VelocitySolver`] on static nalgebra
+/// vectors (`VelocitySolver<Const<n>, Const<m>>`).
+///
+/// A controller holds one as `law: kinsym::SolverOf<Planar3r>` (kinsym-derive's documentation
+/// has the example, compiled).
+pub trait Derived {
+    /// The generated solver; `Default` accepts |det J_e| down to 1e-10 of Hadamard's bound.
+    type Solver: Clone + Copy + std::fmt::Debug + Default + PartialEq;
+}
+
+/// The solver type `#[derive(kinsym_derive::Solver)]` generated for `T` (see [`Derived`]).
+pub type SolverOf<T> = <T as Derived>::Solver;
 
 /// How far a law's extended matrix J_e is from singular at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -40,6 +40,7 @@ pub enum TaskKind {
 
 impl TaskKind {
     /// The kind of a [`crate::kinematics::Task`].
+    #[cfg(feature = "symbolic")]
     pub fn of(task: crate::kinematics::Task) -> TaskKind {
         use crate::kinematics::Task;
         match task {
