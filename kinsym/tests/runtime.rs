@@ -4,8 +4,6 @@
 //! the host).
 //!
 //! Both tests run cargo itself, offline, on the versions of the workspace's lock file.
-#![cfg(feature = "symbolic")]
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -63,17 +61,15 @@ fn the_runtime_build_leaves_out_the_symbolic_engine() {
     let packages = runtime_packages();
     assert!(packages.iter().any(|p| p == "kinsym"), "{packages:?}");
     assert!(packages.iter().any(|p| p == "nalgebra"), "{packages:?}");
-    // The parser and loaders (toml, urdf-rs, quick-xml, serde), exact arithmetic (num-bigint,
-    // num-rational as kinsym's own dependency is indistinguishable here, so only num-bigint),
-    // hashing of the DAG (rustc-hash), code generation (prettyplease), the CLI (clap), and
-    // nalgebra's `matrix!` macros, which the runtime does not use.
+    // The loaders (toml, urdf-rs, quick-xml, serde), hashing of the DAG (rustc-hash), code
+    // generation (syn's printer prettyplease), the CLI (clap), and nalgebra's `matrix!` macros,
+    // which the runtime does not use. (num-bigint stays, see kinsym's Cargo.toml.)
     let symbolic = [
         "toml",
         "urdf-rs",
         "quick-xml",
         "serde",
         "serde_json",
-        "num-bigint",
         "rustc-hash",
         "prettyplease",
         "clap",
