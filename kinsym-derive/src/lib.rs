@@ -15,8 +15,8 @@
 //! `extended_jacobian`, `solver`), the same code `generated/`'s build script and `kinsym emit`
 //! produce. Every problem is a compile error at the offending attribute value.
 //!
-//! `jacobian` is row-major, `[[f64; n]; m]`: row i holds ∂xᵢ/∂q for task coordinate i, the
-//! order of ẋ. For a pose task ẋ is the twist in the base frame, the linear velocity of the tip
+//! `jacobian` is row-major, `[[f64; n]; m]`: ẋ = J·q̇, and row i gives entry i of ẋ (one row
+//! per task coordinate). For a pose task ẋ is the twist in the base frame, the linear velocity of the tip
 //! point first and then the angular velocity; the docs of the struct's `jacobian` say which
 //! coordinates its task has.
 //!
