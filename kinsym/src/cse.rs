@@ -6,6 +6,10 @@
 //!   from them by the addition formulas (memoised per angle, so `sin(q1+q2)` is built once and
 //!   reused by `sin(q1+q2+q3)`);
 //! - constants folded, including functions of constants and `sin`/`cos` of constant offsets;
+//! - identities folded where operands become equal only once lowered (two DAG nodes for one
+//!   value): x − x and x + (−x) to 0, x·0, x·1, x + (−y) as x − y, x − (−y) as x + y,
+//!   (−x)·(−y) as x·y, −(−x) as x, and terms on both sides of a sum cancelled — as in real
+//!   arithmetic (x − x is 0 even where x would overflow), so emitted code has no `x - x`;
 //! - `a + (−1)·b` as a subtraction and `(−1)·a` as a negation, `x²` as a product, negative
 //!   powers as one division;
 //! - an op counter ([`OpCount`]) that reports the program's cost.
@@ -390,6 +394,19 @@ impl Lower<'_> {
             (b'/', o, C(1.0)) => return o,
             _ => {}
         }
+        // Identities of negation, for terms that cancel only once lowered (two DAG nodes for
+        // one value, such as sin(q1 + q2) and its expansion): x − x = 0, x + (−x) = 0,
+        // x + (−y) = x − y, x − (−y) = x + y, (−x)·(−y) = x·y.
+        let (neg_a, neg_b) = (self.negated(a), self.negated(b));
+        match (op, neg_a, neg_b) {
+            (b'-', ..) if a == b => return C(0.0),
+            (b'+', ..) if neg_a == Some(b) || neg_b == Some(a) => return C(0.0),
+            (b'+', _, Some(y)) => return self.bin(b'-', a, y),
+            (b'+', Some(x), None) => return self.bin(b'-', b, x),
+            (b'-', _, Some(y)) => return self.bin(b'+', a, y),
+            (b'*', Some(x), Some(y)) => return self.bin(b'*', x, y),
+            _ => {}
+        }
         // Commutative operations are memoised with ordered operands.
         let (ka, kb) = (key(a), key(b));
         let k =
@@ -407,7 +424,21 @@ impl Lower<'_> {
         o
     }
 
+    /// `x` if `o` is the slot of `−x`.
+    fn negated(&self, o: Operand) -> Option<Operand> {
+        match o {
+            Operand::Slot(s) => match self.program.instrs[s as usize] {
+                Instr::Neg(x) => Some(x),
+                _ => None,
+            },
+            Operand::Const(_) => None,
+        }
+    }
+
     fn neg(&mut self, a: Operand) -> Operand {
+        if let Some(x) = self.negated(a) {
+            return x;
+        }
         match a {
             Operand::Const(c) => Operand::Const(-c),
             _ => {
@@ -481,6 +512,7 @@ impl Lower<'_> {
         let order = |v: &mut Vec<Operand>| v.sort_by_key(|&o| rank(key(o)));
         order(&mut pos);
         order(&mut neg);
+        cancel_common(&mut pos, &mut neg);
         let add_all = |lw: &mut Self, v: &[Operand]| match v.split_first() {
             Some((&first, rest)) => rest.iter().fold(first, |a, &b| lw.bin(b'+', a, b)),
             None => Operand::Const(0.0),
@@ -627,6 +659,30 @@ impl Lower<'_> {
     }
 }
 
+/// Removes the operands that occur in both sorted lists (once per pair), so that a sum whose
+/// terms lower to the same value on both sides (`a + b − a`) keeps only what remains (`b`).
+fn cancel_common(pos: &mut Vec<Operand>, neg: &mut Vec<Operand>) {
+    let (mut kept_pos, mut kept_neg) = (Vec::with_capacity(pos.len()), Vec::new());
+    let (mut i, mut j) = (0, 0);
+    while i < pos.len() && j < neg.len() {
+        let (a, b) = (rank(key(pos[i])), rank(key(neg[j])));
+        if a == b {
+            i += 1;
+            j += 1;
+        } else if a < b {
+            kept_pos.push(pos[i]);
+            i += 1;
+        } else {
+            kept_neg.push(neg[j]);
+            j += 1;
+        }
+    }
+    kept_pos.extend_from_slice(&pos[i..]);
+    kept_neg.extend_from_slice(&neg[j..]);
+    *pos = kept_pos;
+    *neg = kept_neg;
+}
+
 /// Slots in definition order, then constants.
 fn rank(k: OperandKey) -> (u8, u64) {
     match k {
@@ -666,4 +722,40 @@ fn linear_angle(g: &Graph, arg: ExprId) -> Option<Angle> {
     }
     out.sort();
     Some((out, offset))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const Q: [f64; 3] = [0.3, -1.1, 0.7];
+
+    /// Lowers `text` over the inputs q1…q3 and checks its value at [`Q`] against `expected`.
+    fn lowered(text: &str, expected: f64) -> Program {
+        let mut g = Graph::new();
+        let e = crate::parse::parse(&mut g, text).unwrap();
+        let symbols = ["q1", "q2", "q3"].iter().map(|s| g.symbol_id(s)).collect();
+        let p = lower(&g, vec![Input { name: "q".into(), symbols }], &[e]).unwrap();
+        let got = p.run(&[&Q])[0];
+        assert!((got - expected).abs() < 1e-15, "{text}: {got} vs {expected}");
+        p
+    }
+
+    fn has_self_difference(p: &Program) -> bool {
+        p.instrs.iter().any(|i| matches!(i, Instr::Sub(a, b) if a == b))
+    }
+
+    /// sin(q1 + q2) by the addition formula and its expansion written out are different DAG
+    /// nodes but one lowered value: their difference is folded to zero, not emitted as `x - x`.
+    #[test]
+    fn terms_equal_once_lowered_cancel() {
+        let expansion = "(sin(q1)*cos(q2) + cos(q1)*sin(q2))*q3";
+        let p = lowered(&format!("sin(q1 + q2)*q3 - {expansion}"), 0.0);
+        assert!(!has_self_difference(&p), "{p:?}");
+        assert_eq!(p.outputs, [Operand::Const(0.0)]);
+        assert_eq!(p.op_count(), OpCount::default(), "{p:?}");
+        // What the cancelled pair leaves is kept: q3 alone, no arithmetic.
+        let p = lowered(&format!("q3 + sin(q1 + q2)*q3 - {expansion}"), Q[2]);
+        assert_eq!(p.op_count().arithmetic(), 0, "{p:?}");
+    }
 }

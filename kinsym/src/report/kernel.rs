@@ -71,24 +71,26 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let c12 = (c1 * c2) - (s1 * s2);
     let s123 = (s12 * c3) + (c12 * s3);
     let c123 = (c12 * c3) - (s12 * s3);
-    let t8 = -(s12 + s123);
-    let t9 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
-    let t10 = (t9 - t5) - (2.0 * t1);
-    let t11 = c12 + c123;
-    let t12 = -((s1 + s12) + s123);
-    let t13 = (c1 + c12) + c123;
-    let t14 = (((t12 * t11) - (t13 * t8)) * t7) - (((c123 * t12) + (s123 * t13)) * t10);
-    let t15 = 1.0 / t14;
-    let t16 = t15
-        * ((xdot1 * ((t11 * t7) - (c123 * t10))) - (xdot2 * ((t8 * t7) + (s123 * t10))));
-    let t17 = t12 * xdot2;
-    let t18 = t13 * xdot1;
-    let t19 = 2.0 * ((((t12 * t12) + (s123 * s123)) + (t8 * t8)).sqrt());
-    let t20 = t19 * ((((t11 * t11) + (t13 * t13)) + (c123 * c123)).sqrt());
-    let qdot1 = t16;
-    let qdot2 = t15 * ((t17 * t7) - (t18 * t7));
-    let qdot3 = t15 * ((t18 * t10) - (t17 * t10));
-    ([qdot1, qdot2, qdot3], 2.0 * t14, t20 * (((t7 * t7) + (t10 * t10)).sqrt()))
+    let t8 = s12 + s123;
+    let t9 = -t8;
+    let t10 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
+    let t11 = (t10 - t5) - (2.0 * t1);
+    let t12 = c12 + c123;
+    let t13 = (s1 + s12) + s123;
+    let t14 = -t13;
+    let t15 = (c1 + c12) + c123;
+    let t16 = (((t14 * t12) - (t15 * t9)) * t7) - (((c123 * t14) + (s123 * t15)) * t11);
+    let t17 = 1.0 / t16;
+    let t18 = t17
+        * ((xdot1 * ((t12 * t7) - (c123 * t11))) - (xdot2 * ((t9 * t7) + (s123 * t11))));
+    let t19 = t14 * xdot2;
+    let t20 = t15 * xdot1;
+    let t21 = 2.0 * ((((t13 * t13) + (s123 * s123)) + (t8 * t8)).sqrt());
+    let t22 = t21 * ((((t12 * t12) + (t15 * t15)) + (c123 * c123)).sqrt());
+    let qdot1 = t18;
+    let qdot2 = t17 * ((t19 * t7) - (t20 * t7));
+    let qdot3 = t17 * ((t20 * t11) - (t19 * t11));
+    ([qdot1, qdot2, qdot3], 2.0 * t16, t22 * (((t7 * t7) + (t11 * t11)).sqrt()))
 }
 /// The task Jacobian J (m rows of n entries).
 #[must_use]
