@@ -322,14 +322,15 @@ fn cramer_size_estimate_tracks_the_built_tables() {
     }
 }
 
-/// Solvers past the budget are refused with the numbers, before any work: a planar 15R (r = 13)
-/// is emitted, a 16R is not; r = 1 needs no tables and is never refused for its size.
+/// Solvers past the budget are refused with the numbers, before any work: a 12-joint arm with a
+/// 3-dimensional task (r = 9) is emitted, a planar 13R is not; r = 1 needs no tables and is
+/// never refused for its size.
 #[test]
 fn emit_refuses_cramer_tables_past_the_budget() {
-    assert!(emit::check_size(15, 2).is_ok());
-    let e = emit::check_size(16, 2).unwrap_err();
+    assert!(emit::check_size(12, 3).is_ok());
+    let e = emit::check_size(13, 2).unwrap_err();
     assert!(
-        matches!(e, emit::EmitError::TooLarge { dof: 16, redundancy: 14, products: 1_572_864 }),
+        matches!(e, emit::EmitError::TooLarge { dof: 13, redundancy: 11, products: 159_744 }),
         "{e}"
     );
     assert!(e.to_string().contains("use the interpreted laws"), "{e}");

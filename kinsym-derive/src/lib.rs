@@ -15,6 +15,13 @@
 //! `extended_jacobian`, `solver`), the same code `generated/`'s build script and `kinsym emit`
 //! produce. Every problem is a compile error at the offending attribute value. The generated
 //! code uses `::kinsym::solve::SolveError`, so users depend on `kinsym` too.
+//!
+//! The generated items pass `cargo clippy -- -D warnings` with clippy's default lints and
+//! need no allow for them. The derive's module allows only `non_snake_case` (the module is
+//! named after the struct's own spelling) and two nursery lints, `clippy::suboptimal_flops`
+//! and `clippy::imprecise_flops`: they ask for `mul_add` and `hypot`, which would change the
+//! rounding the tests compare against and are slow calls on targets without FMA. Pedantic
+//! lints need no allow.
 
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few
 // invariants that cannot fail carry a local allow saying why).

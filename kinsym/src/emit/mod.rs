@@ -9,6 +9,13 @@
 //! common factors out), is lowered, and the cheapest program is kept. [`emit_rust`] turns the kernels into a module (tokens built with
 //! `quote`, formatted by `prettyplease`) with a safe `Solver` wrapper; the build script of
 //! `generated/`, `kinsym emit` and `#[derive(Solver)]` all go through it.
+//!
+//! The emitted code is meant to sit in a user's crate as it is: it builds in the default dev
+//! profile at every size [`check_size`] accepts (values declared in groups, see `rust.rs`), and
+//! passes `cargo clippy -- -D warnings` with clippy's default lints and no `allow` (no `x - x`,
+//! no negated comparison, constants such as π/2 by name). Pedantic lints pass too; of the
+//! nursery, `suboptimal_flops` and `imprecise_flops` ask for `mul_add` and `hypot`, which the
+//! code does not use (other rounding, slow without FMA): the derive macro allows those two.
 
 mod rust;
 
@@ -132,10 +139,13 @@ fn xdot_symbols(graph: &mut Graph, m: usize) -> Vec<SymbolId> {
     (1..=m).map(|j| graph.symbol_id(&format!("xdot{j}"))).collect()
 }
 
-/// The most products [`Kernels::new`] builds for one q̇ candidate by Cramer's rule: a planar 15R
-/// (737,280) is below it (21 s, 2.4 GB, 20 MB of Rust), a planar 16R (1,572,864: 62 s, 5 GB,
-/// 44 MB) above; the cost quadruples every two joints.
-pub const MAX_CRAMER_PRODUCTS: u64 = 1 << 20;
+/// The most products [`Kernels::new`] builds for one q̇ candidate by Cramer's rule, chosen so
+/// that every solver it lets through compiles quickly in a user's crate in the default dev
+/// profile: a planar 12R (73,728; its `qdot` has about 136,000 operations and builds in about
+/// 20 s of CPU time, derive macro included) and a 12-joint arm with a 3-dimensional task
+/// (98,304) are below it, a planar 13R (159,744) above; the cost quadruples every two joints.
+/// (A planar 15R took 21 s and 2.4 GB to emit 20 MB of Rust, far too much for rustc.)
+pub const MAX_CRAMER_PRODUCTS: u64 = 1 << 17;
 
 /// The products of q̇ by Cramer's rule for n joints and an m-dimensional task at r > 1: the
 /// table of J_e's minors (n·2ⁿ⁻¹ products) and one table per task row for the cofactors.
@@ -480,16 +490,22 @@ impl Kernels {
     }
 }
 
+/// The robot file a spec names (`.toml` or `.urdf`, any case, as [`Chain::load`] tells
+/// them from presets), relative to the spec's directory `dir`; `None` for a preset.
+pub fn robot_file(spec: &SolverSpec, dir: &Path) -> Option<std::path::PathBuf> {
+    let lower = spec.robot.to_ascii_lowercase();
+    (lower.ends_with(".toml") || lower.ends_with(".urdf")).then(|| dir.join(&spec.robot))
+}
+
 /// Loads the robot of a spec (paths relative to `dir`) and derives everything.
 pub fn derive_spec(
     graph: &mut Graph,
     spec: &SolverSpec,
     dir: &Path,
 ) -> Result<Derivation, EmitError> {
-    let robot = if spec.robot.ends_with(".toml") || spec.robot.ends_with(".urdf") {
-        dir.join(&spec.robot).to_string_lossy().into_owned()
-    } else {
-        spec.robot.clone()
+    let robot = match robot_file(spec, dir) {
+        Some(path) => path.to_string_lossy().into_owned(),
+        None => spec.robot.clone(),
     };
     let (chain, default_task) =
         Chain::load(graph, &robot, spec.base.as_deref(), spec.tip.as_deref())?;
@@ -733,7 +749,10 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
             /// (0, 1), a non-finite input, |det J_e| below `min_relative_det` times its bound (an
             /// algorithmic or kinematic singularity), or a q̇ that overflows.
             pub fn solve(&self, q: &[f64; #n], xdot: &[f64; #m]) -> ::core::result::Result<[f64; #n], ::kinsym::solve::SolveError> {
-                if !(self.min_relative_det > 0.0 && self.min_relative_det < 1.0) {
+                // Comparisons written so that NaN fails them (no `!(a > b)`: clippy's
+                // `neg_cmp_op_on_partial_ord`).
+                let valid = self.min_relative_det > 0.0 && self.min_relative_det < 1.0;
+                if !valid {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
                         name: "min_relative_det",
                         value: self.min_relative_det,
@@ -745,7 +764,8 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
                 }
                 let (qd, det, bound) = qdot_with_bound(q, xdot);
                 let relative = det.abs() / bound;
-                if !(relative > self.min_relative_det) {
+                let regular = relative > self.min_relative_det;
+                if !regular {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic { det });
                 }
                 if !qd.iter().all(|x| x.is_finite()) {
@@ -798,11 +818,29 @@ pub fn parse_spec(text: &str) -> Result<SolverSpec, String> {
 /// Reads every `*.toml` solver spec in `spec_dir` and writes `<name>.rs` for each into
 /// `out_dir`, only where the contents changed (so cargo does not rebuild needlessly). Returns
 /// the solver names in file-name order. The build script of `generated/` calls this.
+///
+/// For cargo, it prints `cargo:rerun-if-changed=` for every file it reads, as it reads it: the
+/// spec directory (a spec added or removed), each spec, and each robot `.toml` / `.urdf` a spec
+/// names; so editing a robot file rebuilds its solver. (Once a build script prints such a
+/// line, cargo reruns it only for the files named: a build script that reads more files must
+/// name them too.)
 pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, EmitError> {
+    write_solvers_tracked(spec_dir, out_dir, &mut |path| {
+        println!("cargo:rerun-if-changed={}", path.display());
+    })
+}
+
+/// [`write_solvers`] with `track` called on each file or directory before it is read.
+fn write_solvers_tracked(
+    spec_dir: &Path,
+    out_dir: &Path,
+    track: &mut dyn FnMut(&Path),
+) -> Result<Vec<String>, EmitError> {
     let io = |path: &Path| {
         let path = path.display().to_string();
         move |source| EmitError::Io { path, source }
     };
+    track(spec_dir);
     let mut files: Vec<_> = std::fs::read_dir(spec_dir)
         .map_err(io(spec_dir))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -811,6 +849,7 @@ pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, Emi
     files.sort();
     let mut names = Vec::new();
     for file in files {
+        track(&file);
         let text = std::fs::read_to_string(&file).map_err(io(&file))?;
         let shown = format!(
             "{}/{}",
@@ -821,6 +860,9 @@ pub fn write_solvers(spec_dir: &Path, out_dir: &Path) -> Result<Vec<String>, Emi
             file: shown.clone(),
             message: e.message().to_owned() + &location(&text, e.span()),
         })?;
+        if let Some(robot) = robot_file(&spec, spec_dir) {
+            track(&robot);
+        }
         let mut graph = Graph::new();
         let d = derive_spec(&mut graph, &spec, spec_dir)?;
         let (source, _) = emit_rust(&mut graph, &d, &spec.name, &shown)?;
@@ -839,4 +881,41 @@ fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     let Some(span) = span else { return String::new() };
     let (line, column) = crate::kinematics::error::line_column(text, span.start);
     format!(" at line {line}, column {column}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A robot spec file named by a solver spec is reported to cargo with the spec directory
+    /// and the spec itself, so that editing the robot rebuilds the solver; a preset names no
+    /// file. The robot's extension is matched in any case, as `Chain::load` does.
+    #[test]
+    fn write_solvers_tracks_every_file_it_reads() {
+        let dir = std::env::temp_dir().join(format!("kinsym-emit-track-{}", std::process::id()));
+        let (specs, out) = (dir.join("specs"), dir.join("out"));
+        std::fs::create_dir_all(&specs).unwrap();
+        std::fs::create_dir_all(&out).unwrap();
+        let arm = "convention = \"planar\"\n".to_owned() + &"[[joint]]\nlength = 1\n".repeat(3);
+        std::fs::write(specs.join("ARM.TOML"), arm).unwrap();
+        std::fs::write(
+            specs.join("a.toml"),
+            "name = \"a\"\nrobot = \"ARM.TOML\"\nobjective = \"sin_sq(2,3)\"\n",
+        )
+        .unwrap();
+        std::fs::write(
+            specs.join("b.toml"),
+            "name = \"b\"\nrobot = \"planar3r\"\nobjective = \"sin_sq(2,3)\"\n",
+        )
+        .unwrap();
+        let mut tracked = Vec::new();
+        let names = write_solvers_tracked(&specs, &out, &mut |p| tracked.push(p.to_owned()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(names.unwrap(), ["a", "b"]);
+        // The upper-case ARM.TOML is not a spec (extension `toml` only), but it is a robot file.
+        assert_eq!(
+            tracked,
+            [specs.clone(), specs.join("a.toml"), specs.join("ARM.TOML"), specs.join("b.toml")]
+        );
+    }
 }

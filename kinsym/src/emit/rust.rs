@@ -1,10 +1,18 @@
 //! A straight-line [`Program`] as Rust tokens: one `let` per instruction, no branches.
 //!
 //! Inputs are destructured from fixed-size arrays (`let [q1, q2, q3] = *q;`), so the body has
-//! no indexing; every `sin_cos` becomes `let (s1, c1) = q1.sin_cos();`; other slots are named
+//! no indexing; every `sin_cos` becomes `(s1, c1) = q1.sin_cos();`; other slots are named
 //! `t1, t2, …` in order of definition unless the program gave them a name (`s12`, `c123`).
 //! Constants are written as exact decimal `f64` literals (the shortest representation that
 //! reads back to the same bits), negative ones parenthesised.
+//!
+//! The values are declared without initialiser, [`GROUP`] or more at a time (`let [s1, c1,
+//! t1]: [f64; 3];`), and assigned once each below their declaration. A `let` per value would
+//! open one lexical scope per value, each nested in the one before: LLVM builds the debug
+//! information of nested scopes recursively, and a solver with a few thousand values (a planar
+//! 10R) overflowed rustc's stack in the default dev profile. Grouped, the nesting depth is the
+//! number of groups, at most [`MAX_GROUPS`] whatever the size, and the optimised code is the
+//! same (each value is still assigned exactly once).
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -15,7 +23,7 @@ use crate::expr::Func;
 
 /// The tokens of the program's body, and the expressions of its outputs.
 pub(crate) struct Body {
-    /// `let` statements.
+    /// The declarations and assignments of the values.
     pub statements: TokenStream,
     /// One expression per output, in order.
     pub outputs: Vec<TokenStream>,
@@ -39,12 +47,71 @@ pub(crate) fn float(value: f64) -> TokenStream {
             quote!(::core::f64::NEG_INFINITY)
         };
     }
-    let lit = Literal::f64_unsuffixed(value.abs());
+    let magnitude = magnitude(value.abs());
     if value.is_sign_negative() {
-        quote!((-#lit))
+        quote!((-#magnitude))
     } else {
-        quote!(#lit)
+        magnitude
     }
+}
+
+/// The constants of `core::f64::consts` that clippy's `approx_constant` (deny by default) knows.
+const NAMED: [(f64, &str); 19] = {
+    use std::f64::consts as c;
+    [
+        (c::PI, "PI"),
+        (c::TAU, "TAU"),
+        (c::E, "E"),
+        (c::FRAC_1_PI, "FRAC_1_PI"),
+        (c::FRAC_1_SQRT_2, "FRAC_1_SQRT_2"),
+        (c::FRAC_2_PI, "FRAC_2_PI"),
+        (c::FRAC_2_SQRT_PI, "FRAC_2_SQRT_PI"),
+        (c::FRAC_PI_2, "FRAC_PI_2"),
+        (c::FRAC_PI_3, "FRAC_PI_3"),
+        (c::FRAC_PI_4, "FRAC_PI_4"),
+        (c::FRAC_PI_6, "FRAC_PI_6"),
+        (c::FRAC_PI_8, "FRAC_PI_8"),
+        (c::LN_2, "LN_2"),
+        (c::LN_10, "LN_10"),
+        (c::LOG2_10, "LOG2_10"),
+        (c::LOG2_E, "LOG2_E"),
+        (c::LOG10_2, "LOG10_2"),
+        (c::LOG10_E, "LOG10_E"),
+        (c::SQRT_2, "SQRT_2"),
+    ]
+};
+
+/// Further constants the lint knows, with no stable name in `core` (Euler's γ, the golden ratio).
+const UNNAMED: [f64; 2] = [0.577_215_664_901_532_9, 1.618_033_988_749_895];
+
+/// A non-negative finite `f64` as a token: the named constant where it is one exactly (π/2 of a
+/// joint limit reads `::core::f64::consts::FRAC_PI_2`); the bits where the shortest decimal
+/// would look to clippy like a rounded constant (a link of 3.14 is not π: `f64::from_bits`
+/// keeps it exact and the lint quiet); the shortest decimal otherwise.
+fn magnitude(value: f64) -> TokenStream {
+    if let Some((_, name)) = NAMED.iter().find(|(k, _)| *k == value) {
+        let name = ident(name);
+        return quote!(::core::f64::consts::#name);
+    }
+    let lit = Literal::f64_unsuffixed(value);
+    let text = lit.to_string();
+    let constants = NAMED.iter().map(|(k, _)| *k).chain(UNNAMED);
+    if constants.into_iter().any(|k| looks_like(&text, k)) {
+        let bits = Literal::u64_unsuffixed(value.to_bits());
+        return quote!(f64::from_bits(#bits));
+    }
+    quote!(#lit)
+}
+
+/// Whether the decimal `text` reads as `constant` cut or rounded to its digits: more than three
+/// characters (the lint's shortest, for π and τ; it wants more for the others, so this errs on
+/// the safe side) that begin the constant's digits, or equal it rounded to as many decimals.
+fn looks_like(text: &str, constant: f64) -> bool {
+    if text.len() <= 3 {
+        return false;
+    }
+    let decimals = text.split_once('.').map_or(0, |(_, f)| f.len());
+    constant.to_string().starts_with(text) || format!("{constant:.decimals$}") == text
 }
 
 /// `(e)` → `e`, for an inlined expression that ends up on its own.
@@ -63,6 +130,62 @@ fn strip_parens(ts: TokenStream) -> TokenStream {
 /// How deeply single-use temporaries may nest inside one expression.
 const MAX_INLINE_DEPTH: usize = 4;
 
+/// How many values one declaration introduces at least (see the module docs).
+const GROUP: usize = 64;
+
+/// How many declarations a body has at most: larger programs get larger groups, so that the
+/// nesting depth of scopes stays bounded whatever the size.
+const MAX_GROUPS: usize = 256;
+
+/// The statements of a body: each assignment with the values it defines, declared in groups
+/// just before the first assignment of the group.
+struct Statements {
+    /// Values per declaration.
+    group: usize,
+    done: TokenStream,
+    pending_names: Vec<Ident>,
+    pending: TokenStream,
+}
+
+impl Statements {
+    /// Statements for at most `values` values.
+    fn new(values: usize) -> Statements {
+        Statements {
+            group: GROUP.max(values.div_ceil(MAX_GROUPS)),
+            done: TokenStream::new(),
+            pending_names: Vec::new(),
+            pending: TokenStream::new(),
+        }
+    }
+
+    /// Adds `assignment`, which defines `defined` (one name, or the pair of a `sin_cos`).
+    fn push(&mut self, defined: &[Ident], assignment: TokenStream) {
+        if self.pending_names.len() + defined.len() > self.group {
+            self.flush();
+        }
+        self.pending_names.extend_from_slice(defined);
+        self.pending.extend(assignment);
+    }
+
+    fn flush(&mut self) {
+        if self.pending_names.is_empty() {
+            return;
+        }
+        let names = std::mem::take(&mut self.pending_names);
+        let len = Literal::usize_unsuffixed(names.len());
+        let assignments = std::mem::take(&mut self.pending);
+        self.done.extend(quote! {
+            let [#(#names),*]: [f64; #len];
+            #assignments
+        });
+    }
+
+    fn finish(mut self) -> TokenStream {
+        self.flush();
+        self.done
+    }
+}
+
 fn instr_operands(i: &Instr) -> Vec<Operand> {
     match i {
         Instr::SinCos(a) | Instr::Neg(a) | Instr::Func(_, a) => vec![*a],
@@ -76,7 +199,7 @@ fn instr_operands(i: &Instr) -> Vec<Operand> {
 pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
     let mut names: Vec<TokenStream> = Vec::with_capacity(program.instrs.len());
     let mut used: FxHashSet<String> = input_names.iter().flatten().cloned().collect();
-    let mut statements = TokenStream::new();
+    let mut statements = Statements::new(program.instrs.len());
     let mut temp = 0usize;
     let mut fresh = |wanted: Option<&String>, used: &mut FxHashSet<String>| -> String {
         if let Some(w) = wanted {
@@ -116,11 +239,12 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
                 let arg = operand(a, &names);
                 // One call for both when both are needed; otherwise only the one that is.
                 let (sin_used, cos_used) = (uses[i] > 0, uses.get(i + 1).is_some_and(|&u| u > 0));
-                statements.extend(match (sin_used, cos_used) {
-                    (true, false) => quote!(let #si = #arg.sin();),
-                    (false, true) => quote!(let #ci = #arg.cos();),
-                    _ => quote!(let (#si, #ci) = #arg.sin_cos();),
-                });
+                match (sin_used, cos_used) {
+                    (true, false) => statements.push(&[si.clone()], quote!(#si = #arg.sin();)),
+                    (false, true) => statements.push(&[ci.clone()], quote!(#ci = #arg.cos();)),
+                    _ => statements
+                        .push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #arg.sin_cos();)),
+                }
                 names.push(quote!(#si));
                 // The cosine slot is the next instruction; its name is fixed here.
                 names.push(quote!(#ci));
@@ -181,7 +305,7 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
                 } else {
                     let name = fresh(program.names[i].as_ref(), &mut used);
                     let id = ident(&name);
-                    statements.extend(quote!(let #id = #value;));
+                    statements.push(&[id.clone()], quote!(#id = #value;));
                     names.push(quote!(#id));
                     depth.push(0);
                 }
@@ -211,5 +335,27 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
             quote!([#(#items),*])
         })
         .collect();
-    Body { statements, outputs, patterns }
+    Body { statements: statements.finish(), outputs, patterns }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Constants that clippy's `approx_constant` would reject never appear as such: exact ones by
+    /// name, look-alikes by their bits (still exact); other values stay plain decimals.
+    #[test]
+    fn literals_pass_approx_constant() {
+        let shown = |v: f64| float(v).to_string().replace(' ', "");
+        assert_eq!(shown(std::f64::consts::FRAC_PI_2), "::core::f64::consts::FRAC_PI_2");
+        assert_eq!(shown(-std::f64::consts::PI), "(-::core::f64::consts::PI)");
+        for v in [3.14, 3.1416, 0.7071, 2.718, 1.5708, 1.618] {
+            assert_eq!(shown(v), format!("f64::from_bits({})", v.to_bits()), "{v}");
+        }
+        for (v, text) in
+            [(0.7, "0.7"), (3.1, "3.1"), (0.126, "0.126"), (2.0, "2.0"), (0.36, "0.36")]
+        {
+            assert_eq!(shown(v), text);
+        }
+    }
 }

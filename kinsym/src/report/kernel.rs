@@ -17,33 +17,35 @@ pub const TASK_DIM: usize = 2;
 pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
     let [q1, q2, q3] = *q;
     let [xdot1, xdot2] = *xdot;
-    let (s3, c3) = q3.sin_cos();
-    let (s2, c2) = q2.sin_cos();
-    let t1 = s2 * c3;
-    let t2 = c2 * s3;
-    let s23 = t1 + t2;
-    let t3 = s3 * s3;
-    let t4 = s2 * s2;
-    let t5 = t3 * s23;
-    let t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
-    let t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
-    let (s1, c1) = q1.sin_cos();
-    let s12 = (s1 * c2) + (c1 * s2);
-    let c12 = (c1 * c2) - (s1 * s2);
-    let s123 = (s12 * c3) + (c12 * s3);
-    let c123 = (c12 * c3) - (s12 * s3);
-    let t8 = -(s12 + s123);
-    let t9 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
-    let t10 = (t9 - t5) - (2.0 * t1);
-    let t11 = c12 + c123;
-    let t12 = -((s1 + s12) + s123);
-    let t13 = (c1 + c12) + c123;
-    let t14 = (((t12 * t11) - (t13 * t8)) * t7) - (((c123 * t12) + (s123 * t13)) * t10);
-    let t15 = 1.0 / t14;
-    let t16 = t15
+    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18]: [f64; 29];
+    (s3, c3) = q3.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    t1 = s2 * c3;
+    t2 = c2 * s3;
+    s23 = t1 + t2;
+    t3 = s3 * s3;
+    t4 = s2 * s2;
+    t5 = t3 * s23;
+    t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
+    t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
+    (s1, c1) = q1.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t8 = -(s12 + s123);
+    t9 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
+    t10 = (t9 - t5) - (2.0 * t1);
+    t11 = c12 + c123;
+    t12 = -((s1 + s12) + s123);
+    t13 = (c1 + c12) + c123;
+    t14 = (((t12 * t11) - (t13 * t8)) * t7) - (((c123 * t12) + (s123 * t13)) * t10);
+    t15 = 1.0 / t14;
+    t16 = t15
         * ((xdot1 * ((t11 * t7) - (c123 * t10))) - (xdot2 * ((t8 * t7) + (s123 * t10))));
-    let t17 = t12 * xdot2;
-    let t18 = t13 * xdot1;
+    t17 = t12 * xdot2;
+    t18 = t13 * xdot1;
     let qdot1 = t16;
     let qdot2 = t15 * ((t17 * t7) - (t18 * t7));
     let qdot3 = t15 * ((t18 * t10) - (t17 * t10));
@@ -56,37 +58,39 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
 pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let [q1, q2, q3] = *q;
     let [xdot1, xdot2] = *xdot;
-    let (s3, c3) = q3.sin_cos();
-    let (s2, c2) = q2.sin_cos();
-    let t1 = s2 * c3;
-    let t2 = c2 * s3;
-    let s23 = t1 + t2;
-    let t3 = s3 * s3;
-    let t4 = s2 * s2;
-    let t5 = t3 * s23;
-    let t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
-    let t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
-    let (s1, c1) = q1.sin_cos();
-    let s12 = (s1 * c2) + (c1 * s2);
-    let c12 = (c1 * c2) - (s1 * s2);
-    let s123 = (s12 * c3) + (c12 * s3);
-    let c123 = (c12 * c3) - (s12 * s3);
-    let t8 = s12 + s123;
-    let t9 = -t8;
-    let t10 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
-    let t11 = (t10 - t5) - (2.0 * t1);
-    let t12 = c12 + c123;
-    let t13 = (s1 + s12) + s123;
-    let t14 = -t13;
-    let t15 = (c1 + c12) + c123;
-    let t16 = (((t14 * t12) - (t15 * t9)) * t7) - (((c123 * t14) + (s123 * t15)) * t11);
-    let t17 = 1.0 / t16;
-    let t18 = t17
+    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22]: [f64; 33];
+    (s3, c3) = q3.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    t1 = s2 * c3;
+    t2 = c2 * s3;
+    s23 = t1 + t2;
+    t3 = s3 * s3;
+    t4 = s2 * s2;
+    t5 = t3 * s23;
+    t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
+    t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
+    (s1, c1) = q1.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t8 = s12 + s123;
+    t9 = -t8;
+    t10 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
+    t11 = (t10 - t5) - (2.0 * t1);
+    t12 = c12 + c123;
+    t13 = (s1 + s12) + s123;
+    t14 = -t13;
+    t15 = (c1 + c12) + c123;
+    t16 = (((t14 * t12) - (t15 * t9)) * t7) - (((c123 * t14) + (s123 * t15)) * t11);
+    t17 = 1.0 / t16;
+    t18 = t17
         * ((xdot1 * ((t12 * t7) - (c123 * t11))) - (xdot2 * ((t9 * t7) + (s123 * t11))));
-    let t19 = t14 * xdot2;
-    let t20 = t15 * xdot1;
-    let t21 = 2.0 * ((((t13 * t13) + (s123 * s123)) + (t8 * t8)).sqrt());
-    let t22 = t21 * ((((t12 * t12) + (t15 * t15)) + (c123 * c123)).sqrt());
+    t19 = t14 * xdot2;
+    t20 = t15 * xdot1;
+    t21 = 2.0 * ((((t13 * t13) + (s123 * s123)) + (t8 * t8)).sqrt());
+    t22 = t21 * ((((t12 * t12) + (t15 * t15)) + (c123 * c123)).sqrt());
     let qdot1 = t18;
     let qdot2 = t17 * ((t19 * t7) - (t20 * t7));
     let qdot3 = t17 * ((t20 * t11) - (t19 * t11));
@@ -96,21 +100,23 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
 #[must_use]
 pub fn jacobian(q: &[f64; 3]) -> [[f64; 3]; 2] {
     let [q1, q2, q3] = *q;
-    let (s1, c1) = q1.sin_cos();
-    let (s2, c2) = q2.sin_cos();
-    let s12 = (s1 * c2) + (c1 * s2);
-    let c12 = (c1 * c2) - (s1 * s2);
-    let (s3, c3) = q3.sin_cos();
-    let s123 = (s12 * c3) + (c12 * s3);
-    let c123 = (c12 * c3) - (s12 * s3);
+    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123]: [f64; 10];
+    (s1, c1) = q1.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    (s3, c3) = q3.sin_cos();
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
     [[-((s1 + s12) + s123), -(s12 + s123), -s123], [(c1 + c12) + c123, c12 + c123, c123]]
 }
 /// The objective g(q) = `sin_sq(2,3)`.
 #[must_use]
 pub fn objective(q: &[f64; 3]) -> f64 {
     let [_, q2, q3] = *q;
-    let s3 = q3.sin();
-    let s2 = q2.sin();
+    let [s3, s2]: [f64; 2];
+    s3 = q3.sin();
+    s2 = q2.sin();
     (s3 * s3) + (s2 * s2)
 }
 /// The constraint G(q) = ∇g · n_J (Prop. 4.1; Zᵀ∇g for r > 1), zero along the solver's
@@ -118,33 +124,36 @@ pub fn objective(q: &[f64; 3]) -> f64 {
 #[must_use]
 pub fn constraint(q: &[f64; 3]) -> [f64; 1] {
     let [_, q2, q3] = *q;
-    let (s2, c2) = q2.sin_cos();
-    let (s3, c3) = q3.sin_cos();
-    let t1 = s2 * s3;
-    let c23 = (c2 * c3) - t1;
-    let t2 = ((((s3 * s3) * c23) + (t1 * c3)) - ((s2 * c2) * s3)) - ((s2 * s2) * c23);
+    let [s2, c2, s3, c3, t1, c23, t2]: [f64; 7];
+    (s2, c2) = q2.sin_cos();
+    (s3, c3) = q3.sin_cos();
+    t1 = s2 * s3;
+    c23 = (c2 * c3) - t1;
+    t2 = ((((s3 * s3) * c23) + (t1 * c3)) - ((s2 * c2) * s3)) - ((s2 * s2) * c23);
     [2.0 * t2]
 }
 /// The extended Jacobian J_e = [J; ∂G/∂q] (4.3), n rows of n entries.
 #[must_use]
 pub fn extended_jacobian(q: &[f64; 3]) -> [[f64; 3]; 3] {
     let [q1, q2, q3] = *q;
-    let (s1, c1) = q1.sin_cos();
-    let (s2, c2) = q2.sin_cos();
-    let s12 = (s1 * c2) + (c1 * s2);
-    let c12 = (c1 * c2) - (s1 * s2);
-    let (s3, c3) = q3.sin_cos();
-    let s123 = (s12 * c3) + (c12 * s3);
-    let c123 = (c12 * c3) - (s12 * s3);
-    let t1 = s2 * s2;
-    let t2 = s2 * c3;
-    let t3 = c2 * s3;
-    let s23 = t2 + t3;
-    let t4 = s3 * s3;
-    let t5 = t4 * s23;
-    let t6 = ((((2.0 * t1) * s3) + ((3.0 * t1) * s23)) + (t3 * c3)) - s3;
-    let t7 = ((s2 + ((2.0 * c2) * s3)) + (t1 * s23)) - ((s2 * c2) * c3);
-    let t8 = 2.0 * ((t7 - (2.0 * (s2 * t4))) - (3.0 * t5));
+    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2, t3, s23, t4, t5, t6, t7,
+    t8]: [f64; 19];
+    (s1, c1) = q1.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    (s3, c3) = q3.sin_cos();
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t1 = s2 * s2;
+    t2 = s2 * c3;
+    t3 = c2 * s3;
+    s23 = t2 + t3;
+    t4 = s3 * s3;
+    t5 = t4 * s23;
+    t6 = ((((2.0 * t1) * s3) + ((3.0 * t1) * s23)) + (t3 * c3)) - s3;
+    t7 = ((s2 + ((2.0 * c2) * s3)) + (t1 * s23)) - ((s2 * c2) * c3);
+    t8 = 2.0 * ((t7 - (2.0 * (s2 * t4))) - (3.0 * t5));
     [
         [-((s1 + s12) + s123), -(s12 + s123), -s123],
         [(c1 + c12) + c123, c12 + c123, c123],
@@ -171,7 +180,8 @@ impl Solver {
         q: &[f64; 3],
         xdot: &[f64; 2],
     ) -> ::core::result::Result<[f64; 3], ::kinsym::solve::SolveError> {
-        if !(self.min_relative_det > 0.0 && self.min_relative_det < 1.0) {
+        let valid = self.min_relative_det > 0.0 && self.min_relative_det < 1.0;
+        if !valid {
             return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
                 name: "min_relative_det",
                 value: self.min_relative_det,
@@ -185,7 +195,8 @@ impl Solver {
         }
         let (qd, det, bound) = qdot_with_bound(q, xdot);
         let relative = det.abs() / bound;
-        if !(relative > self.min_relative_det) {
+        let regular = relative > self.min_relative_det;
+        if !regular {
             return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic {
                 det,
             });
