@@ -240,8 +240,12 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
                 // One call for both when both are needed; otherwise only the one that is.
                 let (sin_used, cos_used) = (uses[i] > 0, uses.get(i + 1).is_some_and(|&u| u > 0));
                 match (sin_used, cos_used) {
-                    (true, false) => statements.push(&[si.clone()], quote!(#si = #arg.sin();)),
-                    (false, true) => statements.push(&[ci.clone()], quote!(#ci = #arg.cos();)),
+                    (true, false) => {
+                        statements.push(std::slice::from_ref(&si), quote!(#si = #arg.sin();))
+                    }
+                    (false, true) => {
+                        statements.push(std::slice::from_ref(&ci), quote!(#ci = #arg.cos();))
+                    }
                     _ => statements
                         .push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #arg.sin_cos();)),
                 }
@@ -305,7 +309,7 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
                 } else {
                     let name = fresh(program.names[i].as_ref(), &mut used);
                     let id = ident(&name);
-                    statements.push(&[id.clone()], quote!(#id = #value;));
+                    statements.push(std::slice::from_ref(&id), quote!(#id = #value;));
                     names.push(quote!(#id));
                     depth.push(0);
                 }
@@ -349,7 +353,9 @@ mod tests {
         let shown = |v: f64| float(v).to_string().replace(' ', "");
         assert_eq!(shown(std::f64::consts::FRAC_PI_2), "::core::f64::consts::FRAC_PI_2");
         assert_eq!(shown(-std::f64::consts::PI), "(-::core::f64::consts::PI)");
-        for v in [3.14, 3.1416, 0.7071, 2.718, 1.5708, 1.618] {
+        // As text: written as literals here, clippy would reject them in this file too.
+        for text in ["3.14", "3.1416", "0.7071", "2.718", "1.5708", "1.618"] {
+            let v: f64 = text.parse().unwrap();
             assert_eq!(shown(v), format!("f64::from_bits({})", v.to_bits()), "{v}");
         }
         for (v, text) in
