@@ -209,7 +209,7 @@ fn editing_a_robot_file_rebuilds_its_solver() {
     scratch.write("robots/arm.toml", &robot("0.59"));
     scratch.cargo("build", &[]);
     let after = module();
-    assert_ne!(before, after, "editing robots/arm.toml left the solver unchanged");
+    assert!(before != after, "editing robots/arm.toml left the solver unchanged");
     assert!(after.contains("0.59"), "{after}");
 }
 
