@@ -55,6 +55,13 @@
 //! The generated code names only kinsym's runtime (`SolveError`, `VelocitySolver`,
 //! nalgebra), so a user's crate depends on `kinsym = { default-features = false }` next to
 //! this crate; the symbolic engine is built for the macro alone, on the host.
+//!
+//! The generated items pass `cargo clippy -- -D warnings` with clippy's default lints and
+//! need no allow for them. The derive's module allows only `non_snake_case` (the module is
+//! named after the struct's own spelling) and two nursery lints, `clippy::suboptimal_flops`
+//! and `clippy::imprecise_flops`: they ask for `mul_add` and `hypot`, which would change the
+//! rounding the tests compare against and are slow calls on targets without FMA. Pedantic
+//! lints need no allow.
 
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few
 // invariants that cannot fail carry a local allow saying why).
