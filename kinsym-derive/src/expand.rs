@@ -30,36 +30,38 @@ pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
     } else {
         quote! {}
     };
-    let base = a.base.as_ref().map(syn::LitStr::value);
-    let tip = a.tip.as_ref().map(syn::LitStr::value);
-    let (chain, default_task) =
-        kinsym::kinematics::Chain::load(&mut graph, &robot, base.as_deref(), tip.as_deref())
-            .map_err(|e| syn::Error::new_spanned(&a.robot, e.to_string()))?;
     let task = match &a.task {
-        Some(t) => kinsym::kinematics::Task::from_name(&t.value()).ok_or_else(|| {
+        Some(t) => Some(kinsym::kinematics::Task::from_name(&t.value()).ok_or_else(|| {
             let names: Vec<&str> = kinsym::kinematics::Task::ALL.iter().map(|t| t.name()).collect();
             syn::Error::new_spanned(
                 t,
                 format!("unknown task '{}'; known tasks: {}", t.value(), names.join(", ")),
             )
-        })?,
-        None => default_task,
+        })?),
+        None => None,
     };
+    let spec = kinsym::problem::ProblemSpec {
+        robot,
+        base: a.base.as_ref().map(syn::LitStr::value),
+        tip: a.tip.as_ref().map(syn::LitStr::value),
+        task,
+        objective: a.objective.value(),
+    };
+    // The library says which part of the problem an error is about; it is reported at that
+    // attribute (the task's errors at the robot when no task is given).
     let task_span = a.task.as_ref().map_or(&a.robot, |t| t);
-    let model = chain
-        .model(&mut graph, task)
-        .map_err(|e| syn::Error::new_spanned(task_span, e.to_string()))?;
-    let objective = kinsym::objective::Objective::parse(&a.objective.value())
-        .map_err(|e| syn::Error::new_spanned(&a.objective, e.to_string()))?;
-    let d = kinsym::derivation::Derivation::new(&mut graph, model, objective).map_err(|e| {
-        let span = match e {
-            kinsym::derivation::DerivationError::NoRedundancy { .. }
-            | kinsym::derivation::DerivationError::RankDeficientTask { .. } => task_span,
-            kinsym::derivation::DerivationError::TooManyJoints { .. } => &a.robot,
-            _ => &a.objective,
-        };
-        syn::Error::new_spanned(span, e.to_string())
-    })?;
+    let d = spec
+        .derive(&mut graph)
+        .map_err(|e| {
+            let span = match e.part() {
+                kinsym::problem::Part::Robot => &a.robot,
+                kinsym::problem::Part::Task => task_span,
+                kinsym::problem::Part::Objective => &a.objective,
+            };
+            syn::Error::new_spanned(span, e.to_string())
+        })?
+        .derivation;
+    let task = d.model.task;
     let ident = &input.ident;
     let name = ident.to_string();
     // Code generation rejects the struct's name, or else the robot (a symbolic parameter

@@ -76,7 +76,7 @@ impl ProblemError {
 
 /// A derived problem: the chain (for drawing the arm, numeric views) and the derivation.
 #[derive(Clone, Debug)]
-pub struct Derived {
+pub struct Loaded {
     /// The kinematic chain as loaded.
     pub chain: Chain,
     /// Everything derived for the task and objective.
@@ -114,7 +114,7 @@ impl ProblemSpec {
     }
 
     /// Loads the robot, selects the task and derives everything for the objective.
-    pub fn derive(&self, graph: &mut Graph) -> Result<Derived, ProblemError> {
+    pub fn derive(&self, graph: &mut Graph) -> Result<Loaded, ProblemError> {
         let (chain, default_task) =
             Chain::load(graph, &self.robot, self.base.as_deref(), self.tip.as_deref())
                 .map_err(ProblemError::Robot)?;
@@ -122,7 +122,7 @@ impl ProblemSpec {
             chain.model(graph, self.task.unwrap_or(default_task)).map_err(ProblemError::Task)?;
         let objective = Objective::parse(&self.objective)?;
         let derivation = Derivation::new(graph, model, objective)?;
-        Ok(Derived { chain, derivation })
+        Ok(Loaded { chain, derivation })
     }
 }
 

@@ -83,7 +83,7 @@ pub struct Candidate {
     pub gradient: GradientForm,
     /// Its operations (q̇, det J_e and the Hadamard bound).
     pub ops: OpCount,
-    /// The weighted cost the choice minimises (see [`super::cost`]).
+    /// The weighted cost the choice minimises (see `cost` in this module's parent).
     pub cost: usize,
     /// Its error against the stable reference.
     pub accuracy: Accuracy,

@@ -33,10 +33,11 @@ use quote::{format_ident, quote};
 use crate::cse::{self, Input, OpCount, Program};
 use crate::derivation::{Derivation, DerivationError};
 use crate::expr::{ExprId, Graph, Node, SymbolId};
-use crate::kinematics::{Chain, KinematicsError, Task};
+use crate::kinematics::{KinematicsError, Task};
 use crate::matrix::Minors;
 use crate::number::Rational;
-use crate::objective::{Objective, ObjectiveError};
+use crate::objective::ObjectiveError;
+use crate::problem::{ProblemError, ProblemSpec};
 
 /// What to generate: a robot, a task, an objective and the solver's name.
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
@@ -49,7 +50,7 @@ pub struct SolverSpec {
     /// The task; the robot's own when absent.
     #[serde(default, deserialize_with = "task_from_name")]
     pub task: Option<Task>,
-    /// The objective (see [`Objective::parse`]).
+    /// The objective (see [`crate::objective::Objective::parse`]).
     pub objective: String,
     /// URDF base link.
     #[serde(default)]
@@ -501,27 +502,44 @@ impl Kernels {
     }
 }
 
-/// The robot file a spec names (`.toml` or `.urdf`, any case, as [`Chain::load`] tells
+/// The robot file a spec names (`.toml` or `.urdf`, any case, as [`crate::kinematics::Chain::load`] tells
 /// them from presets), relative to the spec's directory `dir`; `None` for a preset.
 pub fn robot_file(spec: &SolverSpec, dir: &Path) -> Option<std::path::PathBuf> {
     let lower = spec.robot.to_ascii_lowercase();
     (lower.ends_with(".toml") || lower.ends_with(".urdf")).then(|| dir.join(&spec.robot))
 }
 
-/// Loads the robot of a spec (paths relative to `dir`) and derives everything.
+/// Loads the robot of a spec (paths relative to `dir`) and derives everything, through the
+/// one problem path ([`ProblemSpec::derive`]).
 pub fn derive_spec(
     graph: &mut Graph,
     spec: &SolverSpec,
     dir: &Path,
 ) -> Result<Derivation, EmitError> {
-    let robot = match robot_file(spec, dir) {
-        Some(path) => path.to_string_lossy().into_owned(),
-        None => spec.robot.clone(),
-    };
-    let (chain, default_task) =
-        Chain::load(graph, &robot, spec.base.as_deref(), spec.tip.as_deref())?;
-    let model = chain.model(graph, spec.task.unwrap_or(default_task))?;
-    Ok(Derivation::new(graph, model, Objective::parse(&spec.objective)?)?)
+    Ok(spec.problem().relative_to(dir).derive(graph)?.derivation)
+}
+
+impl SolverSpec {
+    /// The problem the spec states (robot, links, task, objective), robot paths as written.
+    pub fn problem(&self) -> ProblemSpec {
+        ProblemSpec {
+            robot: self.robot.clone(),
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            task: self.task,
+            objective: self.objective.clone(),
+        }
+    }
+}
+
+impl From<ProblemError> for EmitError {
+    fn from(e: ProblemError) -> EmitError {
+        match e {
+            ProblemError::Robot(e) | ProblemError::Task(e) => EmitError::Kinematics(e),
+            ProblemError::Objective(e) => EmitError::Objective(e),
+            ProblemError::Derivation(e) => EmitError::Derivation(e),
+        }
+    }
 }
 
 /// Formats a token stream as a Rust file with prettyplease.

@@ -20,10 +20,10 @@
 //! Computation is value in, value out; only the binary writes the file. Progress is reported
 //! through a callback (one call per grid row), so the binary decides whether to show a bar.
 //!
-//! One concern per file: [`numeric`] (the derived quantities as tapes), [`workspace`] (the
-//! planar arm as complex link vectors, its fibres and the workspace panel), [`slice`] (the
-//! joint-slice panel), [`contour`] (marching squares and isolated zeros, pure functions of a
-//! grid) and [`render`], the only file that draws (plotters).
+//! One concern per file: `numeric` (the derived quantities as tapes), `workspace` (the
+//! planar arm as complex link vectors, its fibres and the workspace panel), `slice` (the
+//! joint-slice panel), `contour` (marching squares and isolated zeros, pure functions of a
+//! grid) and `render`, the only file that draws (plotters).
 
 mod contour;
 mod numeric;

@@ -236,7 +236,7 @@ pub struct Entry {
     pub denominator_plain: String,
 }
 
-/// The result of [`analyse`].
+/// The result of [`super::analyse`].
 #[derive(Clone, Debug)]
 pub struct Analysis {
     /// Robot name, as given by the caller (for the report header).

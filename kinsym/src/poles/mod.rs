@@ -24,13 +24,13 @@
 //! - for the setting of the paper's Example 5.1, a comparison with the claimed denominator
 //!
 //! The analysis is a list of passes, one file each, with a typed output:
-//! [`restrict`] (parameters and the relation substituted) → [`half_angle`] (conversion to
-//! half-angle tangents) → [`eq54`] (the numerators and denominator pieces of (5.4)) →
-//! [`reduce`] (lowest terms: the factor table, multiplicities, kinematic or algorithmic) →
-//! [`branches`] (the factors of G) → [`crossings`] (the relation's branch and crossings) →
-//! [`example_5_1`] (the paper's claim, when it applies). [`zeros`] finds real roots of
-//! factors, [`factors`] prints them, [`trig_factor`] factors any trigonometric expression the
-//! same way, and [`render`] writes an [`Analysis`] as text or JSON.
+//! `restrict` (parameters and the relation substituted) → `half_angle` (conversion to
+//! half-angle tangents) → `eq54` (the numerators and denominator pieces of (5.4)) →
+//! `reduce` (lowest terms: the factor table, multiplicities, kinematic or algorithmic) →
+//! `branches` (the factors of G) → `crossings` (the relation's branch and crossings) →
+//! `example_5_1` (the paper's claim, when it applies). `zeros` finds real roots of
+//! factors, `factors` prints them, `trig_factor` factors any trigonometric expression the
+//! same way, and `render` writes an [`Analysis`] as text or JSON.
 
 mod analysis;
 mod branches;

@@ -95,7 +95,7 @@ fn svd_pseudo_inverse(a: DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
 }
 
 /// The Moore–Penrose inverse J⁺ = Jᵀ(JJᵀ)⁻¹ of a full-rank m×n J (0 < m < n), computed as
-/// V Σ⁻¹ Uᵀ from the SVD of J scaled to entries of order 1 (see [`scaled_full_rank`]).
+/// V Σ⁻¹ Uᵀ from the SVD of J scaled to entries of order 1 (see `scaled_full_rank`).
 pub fn pseudo_inverse(j: &DMatrix<f64>) -> Result<DMatrix<f64>, SolveError> {
     let (scaled, scale) = scaled_full_rank(j)?;
     let pinv = svd_pseudo_inverse(scaled)? / scale;
@@ -163,7 +163,7 @@ pub(crate) fn generalized_inverse_solve(
 
 /// (5.2)–(5.3) generalised to r ≥ 1: q̇ = y − Z (∂G Z)⁻¹ ∂G y, where Z (n×r) spans the null
 /// space of J, ∂G is r×n and y is J⁺ẋ, or rather the column-equilibrated particular solution of
-/// [`particular_solution`], which gives the same q̇ without losing digits on badly scaled arms.
+/// `particular_solution`, which gives the same q̇ without losing digits on badly scaled arms.
 /// For r = 1 this is y − v·n_J with v = (∂G·y)/(∂G·n_J).
 pub fn generalized_inverse_qdot(
     j: &DMatrix<f64>,

@@ -4,9 +4,9 @@
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use kinsym::derivation::Derivation;
-use kinsym::kinematics::{Chain, Task};
+use kinsym::kinematics::Task;
 use kinsym::number::Rational;
-use kinsym::objective::Objective;
+use kinsym::problem::{Loaded, ProblemSpec};
 use kinsym::Graph;
 
 /// What every subcommand needs: a robot, a task and an objective.
@@ -142,13 +142,28 @@ fn parse_pairs(text: &str) -> Result<Vec<(String, f64)>> {
 /// Loads the robot and derives everything for the objective. What the objective assumes on
 /// the user's behalf (`joint_centering` on joints without limits) is a warning on stderr.
 pub fn derive(graph: &mut Graph, p: &Problem) -> Result<Derivation> {
-    let (chain, default_task) = Chain::load(graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
-    let task = p.task.unwrap_or(default_task);
-    let model = chain.model(graph, task)?;
-    let objective = Objective::parse(&p.objective)?;
-    let d = Derivation::new(graph, model, objective)?;
+    Ok(derive_all(graph, p)?.derivation)
+}
+
+/// [`derive`], keeping the chain (for drawing the arm).
+pub fn derive_all(graph: &mut Graph, p: &Problem) -> Result<Loaded> {
+    let derived = p.spec().derive(graph)?;
+    let d = &derived.derivation;
     if let Some(note) = d.objective.uncentred_note(&d.model) {
         eprintln!("warning: {note}");
     }
-    Ok(d)
+    Ok(derived)
+}
+
+impl Problem {
+    /// The problem as the library states it.
+    pub fn spec(&self) -> ProblemSpec {
+        ProblemSpec {
+            robot: self.robot.clone(),
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            task: self.task,
+            objective: self.objective.clone(),
+        }
+    }
 }

@@ -19,8 +19,7 @@ use anyhow::{anyhow, bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use kinsym::derivation::Derivation;
 use kinsym::expr::{ExprId, Graph};
-use kinsym::kinematics::{Chain, JointKind};
-use kinsym::objective::Objective;
+use kinsym::kinematics::JointKind;
 use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind};
 use kinsym::trajectory::{
     check_reach, initial_configuration, BoxedPath, Experiment, Integrator, LimitPolicy, Options,
@@ -30,6 +29,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use serde_json::{json, Value};
 
 use crate::problem::{parse_list, parse_params, Problem};
+use kinsym::problem::Loaded;
 
 /// The arguments of `kinsym simulate`.
 #[derive(Args)]
@@ -327,12 +327,8 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     }
     let mut graph = Graph::new();
     let p = &args.problem;
-    let (chain, default_task) =
-        Chain::load(&mut graph, &p.robot, p.base.as_deref(), p.tip.as_deref())?;
-    let task = p.task.unwrap_or(default_task);
-    let model = chain.model(&mut graph, task)?;
-    let objective = Objective::parse(&p.objective)?;
-    let d = Derivation::new(&mut graph, model, objective)?;
+    let Loaded { chain, derivation: d } = crate::problem::derive_all(&mut graph, p)?;
+    let task = d.model.task;
     let params = parse_params(&graph, &d, p.param.as_deref())?;
     let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let unbound = "the robot has symbolic parameters: give their values with --param";

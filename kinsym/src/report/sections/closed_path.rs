@@ -1,7 +1,7 @@
 //! Example 4.3's closed paths for every law, and the line into the algorithmic singularity.
 
 use crate::expr::Graph;
-use crate::problem::{Derived, ProblemSpec};
+use crate::problem::{Loaded, ProblemSpec};
 
 use super::super::doc::Section;
 use super::super::{step, ReportError};
@@ -12,7 +12,7 @@ pub(in crate::report) fn build(graph: &mut Graph) -> Result<Section, ReportError
     use crate::solve::{Law, LawSettings, Laws, TapeFunction};
     use crate::trajectory::{self, Ellipse, Experiment, Integrator, Options, Path as _, Polyline};
     let name = "closed path";
-    let Derived { chain, derivation: d } =
+    let Loaded { chain, derivation: d } =
         ProblemSpec::new("planar3r", "sin_sq(2,3)").derive(graph).map_err(step(name))?;
     let joints = d.model.joints.clone();
     let laws = Laws::new(graph, &d, &[]).map_err(step(name))?;
