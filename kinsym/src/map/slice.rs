@@ -41,6 +41,15 @@ pub(super) fn slice_joints(g: &Numeric, dof: usize) -> (usize, usize) {
     }
 }
 
+/// A function the slice contours: a factor of the pole analysis (its form and the joint of each
+/// of its angle variables) or an output of the numeric tapes (0: G, 1: det J_e).
+enum Source<'a> {
+    Form(&'a Form, &'a [usize]),
+    Tape(usize),
+}
+
+/// The joint-slice panel: the zero curves of the analysis' branches of G and factors of the
+/// denominators (or, without an analysis, of G and det J_e) over two joints, the others fixed.
 pub(super) fn slice_map(
     graph: &Graph,
     d: &Derivation,
@@ -56,67 +65,92 @@ pub(super) fn slice_map(
     let fixed_value = 0.3;
     let names: Vec<String> =
         d.model.joints.iter().map(|&s| graph.symbol_name(s).to_owned()).collect();
+    let (owned_forms, angle_joint) = match analysis {
+        Some(a) => analysis_forms(a, d),
+        None => (Vec::new(), Vec::new()),
+    };
     // Functions to contour: (label, kind, evaluator over the full joint vector).
-    enum Source<'a> {
-        Form(&'a Form, Vec<usize>),
-        Tape(usize),
-    }
-    let mut funcs: Vec<(String, CurveKind, Source)> = Vec::new();
-    let mut owned_forms: Vec<(String, CurveKind, Form)> = Vec::new();
-    if let Some(a) = analysis {
-        for (name, form) in a.branch_forms() {
-            owned_forms.push((format!("G = 0: branch {name}"), CurveKind::Branch, form));
-        }
-        for (f, (form, _)) in a.denominator.iter().zip(a.denominator_forms()) {
-            let kind = match f.kind {
-                Kind::Kinematic => CurveKind::Kinematic,
-                Kind::Algorithmic => CurveKind::Algorithmic,
-            };
-            owned_forms.push((
-                format!("{}: {}", kind_label(kind), short(&f.info.trig)),
-                kind,
-                form,
-            ));
-        }
-        for f in &a.cancelled {
-            let form = match &f.info.factor {
-                crate::poles::FactorPoly::Poly(p) => Form::of(p.clone(), a.vars.n_angles()),
-                crate::poles::FactorPoly::AtPi(_) => continue,
-            };
-            let kind =
-                if f.kind == Kind::Kinematic { CurveKind::Kinematic } else { CurveKind::Cancelled };
-            owned_forms.push((
-                format!("{}: {}", kind_label(kind), short(&f.info.trig)),
-                kind,
-                form,
-            ));
-        }
-        // Map the analysis' angle variables to joint indices.
-        let angle_joint: Vec<usize> = a
-            .vars
-            .angles
+    let funcs: Vec<(String, CurveKind, Source)> = if analysis.is_some() {
+        owned_forms
             .iter()
-            .map(|s| d.model.joints.iter().position(|j| j == s).unwrap_or(0))
-            .collect();
-        for (label, kind, form) in &owned_forms {
-            funcs.push((label.clone(), *kind, Source::Form(form, angle_joint.clone())));
-        }
+            .map(|(label, kind, form)| (label.clone(), *kind, Source::Form(form, &angle_joint)))
+            .collect()
     } else {
-        funcs.push(("G = 0".to_owned(), CurveKind::Branch, Source::Tape(0)));
-        funcs.push(("det J_e = 0".to_owned(), CurveKind::Algorithmic, Source::Tape(1)));
-    }
+        vec![
+            ("G = 0".to_owned(), CurveKind::Branch, Source::Tape(0)),
+            ("det J_e = 0".to_owned(), CurveKind::Algorithmic, Source::Tape(1)),
+        ]
+    };
     let coord = |i: usize| -PI + 2.0 * PI * i as f64 / n as f64;
-    // Values on the (n+1)² nodes, row by row in parallel.
-    let grid: Vec<Vec<Vec<f64>>> = (0..=n)
+    let at = |col: usize, row: usize| {
+        let mut q = vec![fixed_value; dof];
+        q[ja] = coord(col);
+        q[jb] = coord(row);
+        q
+    };
+    let grid = grid_values(n, &at, &funcs, &tapes, progress);
+    let curves = funcs
+        .iter()
+        .enumerate()
+        .map(|(fi, (label, kind, _))| curve(n, &grid, fi, label, *kind, &coord))
+        .filter(|c| !c.segments.is_empty() || !c.points.is_empty())
+        .collect();
+    let fixed =
+        (0..dof).filter(|&i| i != ja && i != jb).map(|i| (names[i].clone(), fixed_value)).collect();
+    Ok(SliceMap { n, joints: (names[ja].clone(), names[jb].clone()), fixed, curves })
+}
+
+/// The curves an analysis names, as forms over its angle variables: the branches of G, the
+/// factors of the denominators and the cancelled factors (those at q = π have no curve here);
+/// with the joint index of each angle variable.
+fn analysis_forms(a: &Analysis, d: &Derivation) -> (Vec<(String, CurveKind, Form)>, Vec<usize>) {
+    let mut forms = Vec::new();
+    for (name, form) in a.branch_forms() {
+        forms.push((format!("G = 0: branch {name}"), CurveKind::Branch, form));
+    }
+    for (f, (form, _)) in a.denominator.iter().zip(a.denominator_forms()) {
+        let kind = match f.kind {
+            Kind::Kinematic => CurveKind::Kinematic,
+            Kind::Algorithmic => CurveKind::Algorithmic,
+        };
+        forms.push((format!("{}: {}", kind_label(kind), short(&f.info.trig)), kind, form));
+    }
+    for f in &a.cancelled {
+        let form = match &f.info.factor {
+            crate::poles::FactorPoly::Poly(p) => Form::of(p.clone(), a.vars.n_angles()),
+            crate::poles::FactorPoly::AtPi(_) => continue,
+        };
+        let kind =
+            if f.kind == Kind::Kinematic { CurveKind::Kinematic } else { CurveKind::Cancelled };
+        forms.push((format!("{}: {}", kind_label(kind), short(&f.info.trig)), kind, form));
+    }
+    // Map the analysis' angle variables to joint indices.
+    let angle_joint = a
+        .vars
+        .angles
+        .iter()
+        .map(|s| d.model.joints.iter().position(|j| j == s).unwrap_or(0))
+        .collect();
+    (forms, angle_joint)
+}
+
+/// The value of every function at the (n+1)² grid nodes (`at(col, row)` is the joint vector of a
+/// node), indexed `[row][col][function]`, row by row in parallel; `progress` ticks once a row.
+fn grid_values(
+    n: usize,
+    at: &(dyn Fn(usize, usize) -> Vec<f64> + Sync),
+    funcs: &[(String, CurveKind, Source)],
+    tapes: &Numeric,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Vec<Vec<f64>>> {
+    (0..=n)
         .into_par_iter()
         .map(|row| {
             let (mut scratch, mut values) = (Vec::new(), Vec::new());
             let mut out = [0.0; 2];
             let vals = (0..=n)
                 .map(|col| {
-                    let mut q = vec![fixed_value; dof];
-                    q[ja] = coord(col);
-                    q[jb] = coord(row);
+                    let q = at(col, row);
                     let mut tape_done = false;
                     funcs
                         .iter()
@@ -141,35 +175,35 @@ pub(super) fn slice_map(
             }
             vals
         })
-        .collect();
-    let curves = funcs
-        .iter()
-        .enumerate()
-        .map(|(fi, (label, kind, _))| {
-            let v = |r: usize, c: usize| grid[r][c][fi];
-            // A factor that keeps its sign up to rounding (a sum of squares such as |n_J|²)
-            // vanishes at isolated points, not along curves.
-            let (mut lo, mut hi) = (0.0f64, 0.0f64);
-            for row in &grid {
-                let x = row.iter().map(|node| node[fi]).filter(|x| x.is_finite());
-                for x in x {
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
-            }
-            let definite = lo >= -1e-9 * hi || hi <= -1e-9 * lo;
-            let (segments, points) = if definite {
-                (Vec::new(), isolated_zeros(n, &v, &coord))
-            } else {
-                (marching_squares(n, &v, &coord), Vec::new())
-            };
-            Curve { label: label.clone(), kind: *kind, segments, points }
-        })
-        .filter(|c| !c.segments.is_empty() || !c.points.is_empty())
-        .collect();
-    let fixed =
-        (0..dof).filter(|&i| i != ja && i != jb).map(|i| (names[i].clone(), fixed_value)).collect();
-    Ok(SliceMap { n, joints: (names[ja].clone(), names[jb].clone()), fixed, curves })
+        .collect()
+}
+
+/// The zero set of function `fi` on the grid: contour segments, or isolated points for a factor
+/// that keeps its sign up to rounding (a sum of squares such as |n_J|² vanishes at points, not
+/// along curves).
+fn curve(
+    n: usize,
+    grid: &[Vec<Vec<f64>>],
+    fi: usize,
+    label: &str,
+    kind: CurveKind,
+    coord: &dyn Fn(usize) -> f64,
+) -> Curve {
+    let v = |r: usize, c: usize| grid[r][c][fi];
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for row in grid {
+        for x in row.iter().map(|node| node[fi]).filter(|x| x.is_finite()) {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    let definite = lo >= -1e-9 * hi || hi <= -1e-9 * lo;
+    let (segments, points) = if definite {
+        (Vec::new(), isolated_zeros(n, &v, coord))
+    } else {
+        (marching_squares(n, &v, coord), Vec::new())
+    };
+    Curve { label: label.to_owned(), kind, segments, points }
 }
 
 /// A factor's formula, cut for a legend line.

@@ -201,6 +201,10 @@ pub(super) fn attribute(
 }
 
 /// Whether the fibre of x is non-empty, and the configurations on it where G = 0.
+///
+/// The fibre is sampled at `k` values of the end-effector angle φ on both elbows; G is followed
+/// around each closed loop of samples ([`fibre_loops`]) and every sign change is bisected,
+/// between neighbouring samples of one elbow or across the fold where the elbows meet.
 pub(super) fn fibre_solutions(
     arm: &PlanarArm,
     x: C,
@@ -221,35 +225,9 @@ pub(super) fn fibre_solutions(
         .iter()
         .map(|c| [c[0].map_or(f64::NAN, &mut *g_at), c[1].map_or(f64::NAN, &mut *g_at)])
         .collect();
-    // Closed loops of (sample, elbow): the whole circle per elbow, or each reachable run out
-    // on one elbow and back on the other.
-    let mut loops: Vec<Vec<(usize, usize)>> = Vec::new();
     let reach: Vec<bool> = configs.iter().map(|c| c[0].is_some()).collect();
-    if reach.iter().all(|&r| r) {
-        loops.push((0..k).map(|i| (i, 0)).collect());
-        loops.push((0..k).map(|i| (i, 1)).collect());
-    } else {
-        // Runs in cyclic order, starting after an unreachable sample.
-        let start = (0..k).find(|&i| !reach[i]).unwrap_or(0);
-        let mut i = 0;
-        while i < k {
-            let idx = (start + i) % k;
-            if !reach[idx] {
-                i += 1;
-                continue;
-            }
-            let mut run = Vec::new();
-            while i < k && reach[(start + i) % k] {
-                run.push((start + i) % k);
-                i += 1;
-            }
-            let mut lp: Vec<(usize, usize)> = run.iter().map(|&s| (s, 0)).collect();
-            lp.extend(run.iter().rev().map(|&s| (s, 1)));
-            loops.push(lp);
-        }
-    }
     let mut out = Vec::new();
-    for lp in &loops {
+    for lp in &fibre_loops(&reach) {
         let m = lp.len();
         for j in 0..m {
             let (s0, e0) = lp[j];
@@ -258,71 +236,106 @@ pub(super) fn fibre_solutions(
             if !(g0.is_finite() && g1.is_finite()) || (g0 > 0.0) == (g1 > 0.0) {
                 continue;
             }
-            if e0 == e1 && (s1 == (s0 + 1) % k || s0 == (s1 + 1) % k) {
+            let start = configs[s0][e0];
+            let found = if e0 == e1 && (s1 == (s0 + 1) % k || s0 == (s1 + 1) % k) {
                 // Bisect in φ on one elbow.
                 let elbow = if e0 == 0 { 1.0 } else { -1.0 };
-                let (mut lo, mut hi) = (
-                    s0 as f64 * step,
-                    s0 as f64 * step + if s1 == (s0 + 1) % k { step } else { -step },
-                );
-                let mut glo = g0;
-                let mut best = configs[s0][e0];
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    let Some(q) = arm.config(x, mid, elbow) else { break };
-                    let gm = g_at(q);
-                    best = Some(q);
-                    if (gm > 0.0) == (glo > 0.0) {
-                        lo = mid;
-                        glo = gm;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                if let Some(q) = best {
-                    out.push(q.map(wrap));
-                }
+                let lo = s0 as f64 * step;
+                let hi = lo + if s1 == (s0 + 1) % k { step } else { -step };
+                bisect_sign_change(lo, hi, g0, 30, start, |phi| arm.config(x, phi, elbow), g_at)
             } else if s0 == s1 {
                 // Across the fold where the elbows meet, beyond the end of a run: the fold
                 // angle φ_b lies towards the unreachable neighbour; bisect G along the arc
                 // (φ, +) → (φ_b, fold) → (φ, −).
                 let phi0 = s0 as f64 * step;
                 let dir = if e0 == 0 { step } else { -step };
-                let (mut inside, mut outside) = (0.0, 1.0);
-                for _ in 0..40 {
-                    let mid = 0.5 * (inside + outside);
-                    if arm.config(x, phi0 + mid * dir, 1.0).is_some() {
-                        inside = mid;
-                    } else {
-                        outside = mid;
-                    }
-                }
-                let reach_b = inside;
+                let reach_b = fold_fraction(arm, x, phi0, dir);
                 let arc = |s: f64| {
                     // s ∈ [0, 2]: out on the first elbow, back on the other.
                     let (t, first) = if s <= 1.0 { (s, true) } else { (2.0 - s, false) };
                     let on_plus = first == (e0 == 0);
                     arm.config(x, phi0 + t * reach_b * dir, if on_plus { 1.0 } else { -1.0 })
                 };
-                let (mut lo, mut hi, mut glo) = (0.0, 2.0, g0);
-                let mut best = configs[s0][e0];
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    let Some(q) = arc(mid) else { break };
-                    let gm = g_at(q);
-                    best = Some(q);
-                    if (gm > 0.0) == (glo > 0.0) {
-                        lo = mid;
-                        glo = gm;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                if let Some(q) = best {
-                    out.push(q.map(wrap));
-                }
+                bisect_sign_change(0.0, 2.0, g0, 40, start, arc, g_at)
+            } else {
+                None
+            };
+            if let Some(q) = found {
+                out.push(q.map(wrap));
             }
         }
     }
     (true, out)
+}
+
+/// Closed loops of (sample, elbow) over a fibre whose samples are reachable where `reach`
+/// says: the whole circle per elbow when every sample is reachable, otherwise each run of
+/// reachable samples (in cyclic order) out on one elbow and back on the other.
+fn fibre_loops(reach: &[bool]) -> Vec<Vec<(usize, usize)>> {
+    let k = reach.len();
+    if reach.iter().all(|&r| r) {
+        return vec![(0..k).map(|i| (i, 0)).collect(), (0..k).map(|i| (i, 1)).collect()];
+    }
+    let mut loops = Vec::new();
+    // Runs in cyclic order, starting after an unreachable sample.
+    let start = (0..k).find(|&i| !reach[i]).unwrap_or(0);
+    let mut i = 0;
+    while i < k {
+        if !reach[(start + i) % k] {
+            i += 1;
+            continue;
+        }
+        let mut run = Vec::new();
+        while i < k && reach[(start + i) % k] {
+            run.push((start + i) % k);
+            i += 1;
+        }
+        let mut lp: Vec<(usize, usize)> = run.iter().map(|&s| (s, 0)).collect();
+        lp.extend(run.iter().rev().map(|&s| (s, 1)));
+        loops.push(lp);
+    }
+    loops
+}
+
+/// How far, as a fraction of `dir`, the fibre reaches from the end-effector angle `phi0`
+/// before x leaves the workspace (the fold where the elbows meet), to 40 bisection steps.
+fn fold_fraction(arm: &PlanarArm, x: C, phi0: f64, dir: f64) -> f64 {
+    let (mut inside, mut outside) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (inside + outside);
+        if arm.config(x, phi0 + mid * dir, 1.0).is_some() {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    inside
+}
+
+/// Bisects the sign change of G along `point(s)` for s between `lo` (where G = `g_lo`) and
+/// `hi`, `steps` times; the last configuration evaluated (`start` if none), or `start` when
+/// the path leaves the workspace at the first midpoint.
+fn bisect_sign_change(
+    mut lo: f64,
+    mut hi: f64,
+    mut g_lo: f64,
+    steps: usize,
+    start: Option<[f64; 3]>,
+    point: impl Fn(f64) -> Option<[f64; 3]>,
+    g_at: &mut impl FnMut([f64; 3]) -> f64,
+) -> Option<[f64; 3]> {
+    let mut best = start;
+    for _ in 0..steps {
+        let mid = 0.5 * (lo + hi);
+        let Some(q) = point(mid) else { break };
+        let g_mid = g_at(q);
+        best = Some(q);
+        if (g_mid > 0.0) == (g_lo > 0.0) {
+            lo = mid;
+            g_lo = g_mid;
+        } else {
+            hi = mid;
+        }
+    }
+    best
 }
