@@ -44,6 +44,7 @@ pub mod eval;
 pub mod evaluation;
 #[cfg(feature = "symbolic")]
 pub mod expr;
+pub mod ik;
 #[cfg(feature = "symbolic")]
 pub mod kinematics;
 #[cfg(feature = "cli")]

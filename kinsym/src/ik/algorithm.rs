@@ -1,0 +1,433 @@
+//! The two phases of [`solve`] and the pseudoinverse-Newton baseline [`pinv_newton`].
+
+use std::time::Instant;
+
+use super::linear::{damped_step, gradient, hadamard_bound, solve_square};
+use super::rng::SplitMix64;
+use super::task::TaskSpace;
+use super::{Budget, IkError, IkOptions, IkSolution, Kernels};
+
+type Value<K, const N: usize, const M: usize> = <<K as Kernels<N, M>>::Task as TaskSpace<M>>::Value;
+
+/// The cosine between e and the range of J (|Jᵀe| / (|J| |e|)) below which a stalled phase 1
+/// has stopped at a stationary point of the error. A stall (no 2 % decrease in
+/// `stall_iterations` Levenberg–Marquardt steps) far from one is rare; this separates a target
+/// out of reach (closest approach: e orthogonal to what the joints can do) from a run stuck
+/// at the limits.
+const STATIONARY: f64 = 1e-3;
+/// A phase-2 step this small (radians, every joint) has converged.
+const NEWTON_CONVERGED: f64 = 1e-12;
+
+/// The configuration for `target` nearest the extremal set: phase 1 reaches the target from
+/// `seed` (restarting from random configurations when it stalls), phase 2 moves along the fibre
+/// onto G = 0. See the module documentation for the method and [`IkError`] for failures.
+pub fn solve<K, const N: usize, const M: usize>(
+    kernels: &K,
+    target: &Value<K, N, M>,
+    seed: &[f64; N],
+    options: &IkOptions,
+) -> Result<IkSolution<N>, IkError>
+where
+    K: Kernels<N, M>,
+{
+    let query = Query::new(kernels, target, seed, options)?;
+    let mut rng = query.rng();
+    let mut q = *seed;
+    let mut counts = Counts::default();
+    let mut best = Best::none();
+    loop {
+        match query.reach(&mut q, &mut counts, &mut best) {
+            Reach::Converged => break,
+            Reach::Stalled => {
+                counts.restarts += 1;
+                q = query.random(&mut rng);
+            }
+            Reach::Out(budget) => return Err(best.error(budget, counts.restarts)),
+        }
+    }
+    let reached = q;
+    let extremal = options.extremal && query.extremise(&mut q, &mut counts);
+    if !extremal {
+        q = reached;
+    }
+    Ok(query.solution(q, counts, extremal))
+}
+
+/// The KDL-style baseline (`ChainIkSolverPos_NR_JL`): Newton with the pseudoinverse,
+/// q ← clamp(q + J⁺e) with J⁺ = Jᵀ(JJᵀ)⁻¹, from `seed` only (no restarts), until the tolerance,
+/// the iteration budget or the time budget. It does not look for G = 0 (`extremal` is false).
+pub fn pinv_newton<K, const N: usize, const M: usize>(
+    kernels: &K,
+    target: &Value<K, N, M>,
+    seed: &[f64; N],
+    options: &IkOptions,
+) -> Result<IkSolution<N>, IkError>
+where
+    K: Kernels<N, M>,
+{
+    let query = Query::new(kernels, target, seed, options)?;
+    let mut q = *seed;
+    let mut counts = Counts::default();
+    let mut best = Best::none();
+    loop {
+        let current = kernels.forward(&q);
+        let norms = K::Task::error_norms(&current, target);
+        best.offer(norms, false);
+        if query.within(norms) {
+            return Ok(query.solution(q, counts, false));
+        }
+        if let Some(budget) = query.out_of_budget(&counts) {
+            return Err(best.error(budget, 0));
+        }
+        counts.iterations += 1;
+        let e = K::Task::error(&current, target);
+        let j = kernels.jacobian(&q);
+        let Some(step) = damped_step(&j, &e, 0.0) else {
+            return Err(best.error(Budget::Iterations, 0));
+        };
+        let trial = query.clamp(add(&q, &step, 1.0));
+        if !trial.iter().all(|v| v.is_finite()) {
+            return Err(best.error(Budget::Iterations, 0));
+        }
+        q = trial;
+    }
+}
+
+/// Iterations and restarts so far.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counts {
+    iterations: u32,
+    restarts: u32,
+}
+
+/// How one phase-1 run ended.
+enum Reach {
+    /// Within tolerance.
+    Converged,
+    /// The error stopped decreasing.
+    Stalled,
+    /// A budget ran out.
+    Out(Budget),
+}
+
+/// The best errors seen, for the failure report.
+struct Best {
+    norms: (f64, f64),
+    /// Whether the run that found them stopped where the error's gradient vanishes.
+    stationary: bool,
+}
+
+impl Best {
+    fn none() -> Best {
+        Best { norms: (f64::INFINITY, f64::INFINITY), stationary: false }
+    }
+
+    fn offer(&mut self, norms: (f64, f64), stationary: bool) {
+        if norms.0.max(norms.1) < self.norms.0.max(self.norms.1) {
+            self.norms = norms;
+            self.stationary = stationary;
+        }
+    }
+
+    /// The failure: unreachable when the best configuration found is a stationary point of
+    /// the error (the closest the arm comes, locally) and restarts found nothing better.
+    fn error(&self, budget: Budget, restarts: u32) -> IkError {
+        let (position_error, orientation_error) = self.norms;
+        if self.stationary && restarts > 0 {
+            IkError::Unreachable { position_error, orientation_error, restarts }
+        } else {
+            IkError::Exhausted { budget, position_error, orientation_error, restarts }
+        }
+    }
+}
+
+/// One checked query.
+struct Query<'a, K: Kernels<N, M>, const N: usize, const M: usize> {
+    kernels: &'a K,
+    target: &'a Value<K, N, M>,
+    seed: &'a [f64; N],
+    options: &'a IkOptions,
+    limits: [(f64, f64); N],
+    start: Instant,
+}
+
+impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
+    /// Checks the options, the target, the limits and the seed.
+    fn new(
+        kernels: &'a K,
+        target: &'a Value<K, N, M>,
+        seed: &'a [f64; N],
+        options: &'a IkOptions,
+    ) -> Result<Self, IkError> {
+        check_options(options)?;
+        K::Task::check(target)?;
+        if !seed.iter().all(|v| v.is_finite()) {
+            return Err(IkError::NonFinite("the seed"));
+        }
+        let limits = kernels.limits();
+        for (i, (&value, &(lower, upper))) in seed.iter().zip(&limits).enumerate() {
+            // NaN limits fail this test too.
+            if !(lower <= value && value <= upper) {
+                return Err(IkError::SeedOutsideLimits { joint: i + 1, value, lower, upper });
+            }
+        }
+        Ok(Query { kernels, target, seed, options, limits, start: Instant::now() })
+    }
+
+    /// The restarts' generator, from the bits of the target and the seed.
+    fn rng(&self) -> SplitMix64 {
+        let mut values = [0.0; 32];
+        let mut k = 0;
+        K::Task::for_each(self.target, &mut |v| {
+            if k < values.len() {
+                values[k] = v;
+                k += 1;
+            }
+        });
+        SplitMix64::from_values(values[..k].iter().chain(self.seed.iter()))
+    }
+
+    /// A configuration drawn uniformly from the limits ([−π, π] for an unlimited joint).
+    fn random(&self, rng: &mut SplitMix64) -> [f64; N] {
+        let mut q = [0.0; N];
+        for (qi, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
+            let (lo, hi) = if lower.is_finite() && upper.is_finite() {
+                (lower, upper)
+            } else {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            };
+            *qi = (lo + (hi - lo) * rng.unit()).clamp(lower, upper);
+        }
+        q
+    }
+
+    fn clamp(&self, mut q: [f64; N]) -> [f64; N] {
+        for (qi, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
+            *qi = qi.clamp(lower, upper);
+        }
+        q
+    }
+
+    fn within_limits(&self, q: &[f64; N]) -> bool {
+        q.iter().zip(&self.limits).all(|(v, &(lower, upper))| lower <= *v && *v <= upper)
+    }
+
+    fn within(&self, (position, orientation): (f64, f64)) -> bool {
+        position <= self.options.tolerance && orientation <= self.options.tolerance
+    }
+
+    fn out_of_budget(&self, counts: &Counts) -> Option<Budget> {
+        if counts.iterations >= self.options.max_iterations {
+            Some(Budget::Iterations)
+        } else if self.start.elapsed().as_secs_f64() > self.options.time_limit {
+            Some(Budget::Time)
+        } else {
+            None
+        }
+    }
+
+    /// Phase 1 from `q`: Levenberg–Marquardt on the task error, iterates clamped to the limits.
+    fn reach(&self, q: &mut [f64; N], counts: &mut Counts, best: &mut Best) -> Reach {
+        let kernels = self.kernels;
+        let mut current = kernels.forward(q);
+        let mut e = K::Task::error(&current, self.target);
+        let mut cost = norm_sq(&e);
+        if !cost.is_finite() {
+            return Reach::Stalled;
+        }
+        let mut lambda = f64::NAN;
+        let mut reference = cost;
+        let mut since = 0;
+        loop {
+            let norms = K::Task::error_norms(&current, self.target);
+            if self.within(norms) {
+                best.offer(norms, false);
+                return Reach::Converged;
+            }
+            if let Some(budget) = self.out_of_budget(counts) {
+                best.offer(norms, false);
+                return Reach::Out(budget);
+            }
+            counts.iterations += 1;
+            let j = kernels.jacobian(q);
+            let (grad, scale) = gradient(&j, &e);
+            if !(scale.is_finite() && scale > 0.0) {
+                best.offer(norms, false);
+                return Reach::Stalled;
+            }
+            if lambda.is_nan() {
+                lambda = 1e-3 * scale;
+            }
+            let accepted = damped_step(&j, &e, lambda).and_then(|step| {
+                let trial = self.clamp(add(q, &step, 1.0));
+                let at = kernels.forward(&trial);
+                let te = K::Task::error(&at, self.target);
+                let tc = norm_sq(&te);
+                (tc < cost && trial.iter().all(|v| v.is_finite())).then_some((trial, at, te, tc))
+            });
+            match accepted {
+                Some((trial, at, te, tc)) => {
+                    (*q, current, e, cost) = (trial, at, te, tc);
+                    lambda = (lambda / 3.0).max(1e-12 * scale);
+                    if cost < 0.98 * reference {
+                        reference = cost;
+                        since = 0;
+                    } else {
+                        since += 1;
+                    }
+                }
+                None => {
+                    lambda *= 4.0;
+                    since += 1;
+                }
+            }
+            if since >= self.options.stall_iterations {
+                let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
+                best.offer(norms, stationary);
+                return Reach::Stalled;
+            }
+        }
+    }
+
+    /// F = [e; −G] at q (N values), or `None` when it is not finite.
+    fn residual(&self, q: &[f64; N]) -> Option<[f64; N]> {
+        let m = M.min(N);
+        let mut f = [0.0; N];
+        let e = K::Task::error(&self.kernels.forward(q), self.target);
+        f[..m].copy_from_slice(&e[..m]);
+        self.kernels.constraint(q, &mut f[m..]);
+        for v in &mut f[m..] {
+            *v = -*v;
+        }
+        f.iter().all(|v| v.is_finite()).then_some(f)
+    }
+
+    /// Phase 2 from `q` (within tolerance): Newton on F = [e; −G] with J_e, each step scaled to
+    /// [`IkOptions::max_newton_step`] and then halved until ‖F‖ decreases (the Newton direction
+    /// is a descent direction of ‖F‖², so this ends unless J_e is singular). True when it
+    /// converged within the limits with J_e regular all the way and the target still within
+    /// tolerance; `q` is then the root.
+    fn extremise(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
+        let Some(mut f) = self.residual(q) else { return false };
+        for _ in 0..self.options.max_newton_iterations {
+            if self.out_of_budget(counts) == Some(Budget::Time) {
+                return false;
+            }
+            counts.iterations += 1;
+            let je = self.kernels.extended_jacobian(q);
+            let Some((delta, det)) = solve_square(&je, &f) else { return false };
+            let regular = det.abs() > self.options.min_relative_det * hadamard_bound(&je);
+            if !regular {
+                return false;
+            }
+            let largest = delta.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if largest <= NEWTON_CONVERGED {
+                // The last correction is below rounding: q is the root.
+                *q = add(q, &delta, 1.0);
+                let norms = K::Task::error_norms(&self.kernels.forward(q), self.target);
+                return self.within(norms) && self.within_limits(q);
+            }
+            let mut scale = (self.options.max_newton_step / largest).min(1.0);
+            let merit = norm_sq(&f);
+            let mut next = None;
+            for _ in 0..12 {
+                let trial = self.fold(add(q, &delta, scale));
+                if let Some(tf) = self.residual(&trial) {
+                    if norm_sq(&tf) < merit {
+                        next = Some((trial, tf));
+                        break;
+                    }
+                }
+                scale *= 0.5;
+            }
+            let Some((trial, tf)) = next else { return false };
+            if !self.within_limits(&trial) {
+                return false;
+            }
+            (*q, f) = (trial, tf);
+        }
+        false
+    }
+
+    /// `q` with each joint whose range spans a full turn or more moved by whole turns into its
+    /// range (the same physical configuration; only such joints may cross ±π).
+    fn fold(&self, mut q: [f64; N]) -> [f64; N] {
+        const TURN: f64 = 2.0 * std::f64::consts::PI;
+        for (v, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
+            if upper - lower >= TURN && v.is_finite() {
+                if *v > upper {
+                    *v -= TURN * ((*v - upper) / TURN).ceil();
+                } else if *v < lower {
+                    *v += TURN * ((lower - *v) / TURN).ceil();
+                }
+            }
+        }
+        q
+    }
+
+    /// The solution at `q` with its errors, det J_e and g.
+    fn solution(&self, q: [f64; N], counts: Counts, extremal: bool) -> IkSolution<N> {
+        let kernels = self.kernels;
+        let (position_error, orientation_error) =
+            K::Task::error_norms(&kernels.forward(&q), self.target);
+        let det_je = solve_square(&kernels.extended_jacobian(&q), &[0.0; N]).map_or(0.0, |s| s.1);
+        IkSolution {
+            q,
+            position_error,
+            orientation_error,
+            iterations: counts.iterations,
+            restarts: counts.restarts,
+            extremal,
+            within_limits: self.within_limits(&q),
+            det_je,
+            g: kernels.objective(&q),
+        }
+    }
+}
+
+fn check_options(o: &IkOptions) -> Result<(), IkError> {
+    let positive = |name, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(IkError::InvalidOption { name, value, reason: "must be finite and positive" })
+        }
+    };
+    positive("tolerance", o.tolerance)?;
+    positive("max_newton_step", o.max_newton_step)?;
+    let positive_time = o.time_limit > 0.0;
+    if !positive_time {
+        return Err(IkError::InvalidOption {
+            name: "time_limit",
+            value: o.time_limit,
+            reason: "must be positive (infinity for none)",
+        });
+    }
+    if !(o.min_relative_det > 0.0 && o.min_relative_det < 1.0) {
+        return Err(IkError::InvalidOption {
+            name: "min_relative_det",
+            value: o.min_relative_det,
+            reason: "must lie in (0, 1)",
+        });
+    }
+    if o.max_iterations == 0 || o.stall_iterations == 0 {
+        return Err(IkError::InvalidOption {
+            name: if o.max_iterations == 0 { "max_iterations" } else { "stall_iterations" },
+            value: 0.0,
+            reason: "must be at least 1",
+        });
+    }
+    Ok(())
+}
+
+fn add<const N: usize>(q: &[f64; N], step: &[f64; N], scale: f64) -> [f64; N] {
+    let mut out = *q;
+    for (o, s) in out.iter_mut().zip(step) {
+        *o += scale * s;
+    }
+    out
+}
+
+fn norm_sq(e: &[f64]) -> f64 {
+    e.iter().map(|v| v * v).sum()
+}

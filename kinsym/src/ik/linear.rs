@@ -1,0 +1,131 @@
+//! Small dense solves on the stack: Gaussian elimination with partial pivoting on arrays of any
+//! const size (nalgebra's LU needs type-level dimensions that generic const code cannot name).
+
+/// The solution of A x = b and det A, by Gaussian elimination with partial pivoting; `None`
+/// when a pivot is exactly zero or the solution is not finite.
+pub(super) fn solve_square<const K: usize>(
+    a: &[[f64; K]; K],
+    b: &[f64; K],
+) -> Option<([f64; K], f64)> {
+    let (mut a, mut x) = (*a, *b);
+    let mut det = 1.0;
+    for col in 0..K {
+        let pivot = (col..K).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col] == 0.0 || !a[pivot][col].is_finite() {
+            return None;
+        }
+        if pivot != col {
+            a.swap(pivot, col);
+            x.swap(pivot, col);
+            det = -det;
+        }
+        let p = a[col][col];
+        det *= p;
+        for row in col + 1..K {
+            let factor = a[row][col] / p;
+            if factor != 0.0 {
+                let pivot_row = a[col];
+                for (v, &pv) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
+                    *v -= factor * pv;
+                }
+                x[row] -= factor * x[col];
+            }
+        }
+    }
+    for col in (0..K).rev() {
+        let tail: f64 = (col + 1..K).map(|k| a[col][k] * x[k]).sum();
+        x[col] = (x[col] - tail) / a[col][col];
+    }
+    x.iter().all(|v| v.is_finite()).then_some((x, det))
+}
+
+/// Hadamard's bound Π‖row‖ ≥ |det A|: the scale that makes a determinant relative.
+pub(super) fn hadamard_bound<const K: usize>(a: &[[f64; K]; K]) -> f64 {
+    a.iter().map(|row| row.iter().map(|v| v * v).sum::<f64>().sqrt()).product()
+}
+
+/// JJᵀ (M×M).
+fn gram<const N: usize, const M: usize>(j: &[[f64; N]; M]) -> [[f64; M]; M] {
+    let mut out = [[0.0; M]; M];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = j[r].iter().zip(&j[c]).map(|(a, b)| a * b).sum();
+        }
+    }
+    out
+}
+
+/// Jᵀy.
+fn transpose_times<const N: usize, const M: usize>(j: &[[f64; N]; M], y: &[f64; M]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (row, &yi) in j.iter().zip(y) {
+        for (o, &v) in out.iter_mut().zip(row) {
+            *o += v * yi;
+        }
+    }
+    out
+}
+
+/// The damped least-squares step δ = Jᵀ(JJᵀ + λI)⁻¹ e (the minimum-norm Gauss–Newton step
+/// for λ = 0); `None` when the damped system is singular.
+pub(super) fn damped_step<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    e: &[f64; M],
+    lambda: f64,
+) -> Option<[f64; N]> {
+    let mut a = gram(j);
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] += lambda;
+    }
+    let (y, _) = solve_square(&a, e)?;
+    let delta = transpose_times(j, &y);
+    delta.iter().all(|v| v.is_finite()).then_some(delta)
+}
+
+/// Jᵀe (the gradient of ½‖e‖² up to sign) and the largest diagonal entry of JJᵀ (the scale
+/// of λ).
+pub(super) fn gradient<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    e: &[f64; M],
+) -> ([f64; N], f64) {
+    let scale = j.iter().map(|row| row.iter().map(|v| v * v).sum::<f64>()).fold(0.0, f64::max);
+    (transpose_times(j, e), scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elimination_solves_and_gives_the_determinant() {
+        // A permutation-needing matrix with a hand-computed determinant and solution.
+        let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
+        // det = 0·(1·1 − 0·0) − 2·(1·1 − 0·3) + 1·(1·0 − 1·3) = −2 − 3 = −5.
+        let x_true = [1.0, -2.0, 0.5];
+        let b = [2.0 * x_true[1] + x_true[2], x_true[0] + x_true[1], 3.0 * x_true[0] + x_true[2]];
+        let (x, det) = solve_square(&a, &b).unwrap();
+        assert!((det + 5.0).abs() < 1e-14, "{det}");
+        for (u, v) in x.iter().zip(&x_true) {
+            assert!((u - v).abs() < 1e-14, "{x:?}");
+        }
+        assert!(solve_square(&[[1.0, 2.0], [2.0, 4.0]], &[1.0, 1.0]).is_none());
+    }
+
+    #[test]
+    fn the_damped_step_is_the_minimum_norm_solution_at_zero_damping() {
+        let j = [[1.0, 2.0, 3.0], [0.0, 1.0, -1.0]];
+        let e = [1.0, 0.5];
+        let d = damped_step(&j, &e, 0.0).unwrap();
+        // J δ = e, and δ lies in the row space of J (orthogonal to the null vector J₁ × J₂).
+        for (row, ei) in j.iter().zip(&e) {
+            let v: f64 = row.iter().zip(&d).map(|(a, b)| a * b).sum();
+            assert!((v - ei).abs() < 1e-14);
+        }
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+        };
+        let n = cross(j[0], j[1]);
+        let dot: f64 = n.iter().zip(&d).map(|(a, b)| a * b).sum();
+        assert!(dot.abs() < 1e-14, "{dot}");
+    }
+}
