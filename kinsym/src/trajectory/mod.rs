@@ -12,6 +12,9 @@
 //!   [`Metrics`]: the closure error ‖q(kT) − q(0)‖ of every cycle, the task-space tracking
 //!   error, min σ(J), min |det J_e|, max ‖q̇‖ and max |G|.
 //! - `experiment`: [`Experiment`] runs several laws along one path from one start.
+//! - `run_spec`: [`RunSpec`], the numbers of a `kinsym simulate` run (cycles, period,
+//!   integrator, gains) checked by [`RunSpec::validate`] before any robot is loaded, and
+//!   [`parse_laws`] for its `--law` list.
 //! - `initial`: [`initial_configuration`], damped Newton on [f(q) ⊖ x₀; G(q)] = 0, so that the
 //!   start extremises g on its fibre as §4 requires.
 //!
@@ -28,6 +31,7 @@ mod integrate;
 mod path;
 mod path_spec;
 mod reach;
+mod run_spec;
 mod simulate;
 
 pub use experiment::{Experiment, LawRun};
@@ -38,6 +42,7 @@ pub use integrate::Integrator;
 pub use path::{Constant, Ellipse, FnPath, Lissajous, OrientationCone, Path, Polyline, PosePath};
 pub use path_spec::{BoxedPath, PathSpec, PathSpecError};
 pub use reach::{check_reach, closest_configuration};
+pub use run_spec::{parse_laws, IntegratorKind, RunSpec, RunSpecError, MAX_CYCLES};
 pub use simulate::{
     closure_error, simulate, simulate_with_progress, LimitPolicy, LimitViolation, Metrics, Options,
     Run, Sample,

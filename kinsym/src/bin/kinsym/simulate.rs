@@ -20,16 +20,15 @@ use clap::{Args, ValueEnum};
 use kinsym::derivation::Derivation;
 use kinsym::expr::{ExprId, Graph};
 use kinsym::kinematics::JointKind;
-use kinsym::solve::{Law, LawSettings, Laws, Model, TapeFunction, TaskKind};
+use kinsym::solve::{Law, LawSettings, Laws, Model, SymbolicModel, TapeFunction, TaskKind};
 use kinsym::trajectory::{
-    check_reach, initial_configuration, BoxedPath, Experiment, Integrator, LimitPolicy, Options,
-    PathSpec, PathSpecError, Run,
+    check_reach, initial_configuration, parse_laws, BoxedPath, Experiment, LimitPolicy, PathSpec,
+    PathSpecError, Run, RunSpec, Start,
 };
 use nalgebra::{DVector, Matrix3, Vector3};
 use serde_json::{json, Value};
 
 use crate::problem::{parse_list, parse_params, Problem};
-use kinsym::problem::Loaded;
 
 /// The arguments of `kinsym simulate`.
 #[derive(Args)]
@@ -109,21 +108,6 @@ enum Limits {
     Warn,
     Error,
     Ignore,
-}
-
-/// The laws named by `--law`.
-fn parse_laws(text: &str) -> Result<Vec<Law>> {
-    if text.trim() == "all" {
-        return Ok(Law::ALL.to_vec());
-    }
-    text.split(',')
-        .map(|name| {
-            Law::from_name(name.trim()).ok_or_else(|| {
-                let known: Vec<&str> = Law::ALL.iter().map(|l| l.name()).collect();
-                anyhow!("--law: unknown law '{}'; known: {}, all", name.trim(), known.join(", "))
-            })
-        })
-        .collect()
 }
 
 /// The path of `--path` for a task of `kind` and dimension `m`; errors name the flag.
@@ -284,68 +268,64 @@ fn crossing_warnings(
     warnings
 }
 
-/// The most cycles one run may ask for: enough for any repeatability study, and a bound on the
-/// per-cycle records every law keeps (q(kT) and its closure error, about 100 bytes a cycle for
-/// a 7-joint arm; an unbounded count filled memory before any output). The step budget is per
-/// cycle and the trace of samples is thinned to a fixed size (`Options`), so neither limits
-/// the count below this.
-const MAX_CYCLES: usize = 1_000_000;
+impl SimulateArgs {
+    /// The numbers of the run, for the library to check ([`RunSpec::validate`]).
+    fn spec(&self) -> RunSpec {
+        RunSpec {
+            cycles: self.cycles,
+            period: self.period,
+            integrator: match self.integrator {
+                IntegratorKind::Rk4 => kinsym::trajectory::IntegratorKind::Rk4,
+                IntegratorKind::Dopri => kinsym::trajectory::IntegratorKind::DormandPrince,
+            },
+            tolerance: self.tolerance,
+            step: self.step,
+            clik: self.clik,
+            settings: LawSettings {
+                gain: self.gain,
+                damping: self.damping,
+                damping_threshold: self.damping_threshold,
+                ..LawSettings::default()
+            },
+        }
+    }
+}
 
-/// Runs `kinsym simulate`.
-pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
-    let laws_wanted = parse_laws(&args.law)?;
-    if args.cycles == 0 {
-        bail!("--cycles must be at least 1");
-    }
-    if args.cycles > MAX_CYCLES {
-        bail!(
-            "--cycles {}: at most {MAX_CYCLES} cycles (each law keeps per-cycle metrics)",
-            args.cycles
-        );
-    }
-    if !(args.period.is_finite() && args.period > 0.0) {
-        bail!("--period must be finite and positive, got {}", args.period);
-    }
-    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
-        bail!("--tolerance must be finite and positive, got {}", args.tolerance);
-    }
-    if !(args.gain.is_finite() && args.gain >= 0.0) {
-        bail!("--gain must be finite and ≥ 0, got {}", args.gain);
-    }
-    if let Some(k) = args.clik {
-        if !(k.is_finite() && k >= 0.0) {
-            bail!("--clik must be finite and ≥ 0, got {k}");
-        }
-    }
-    if let Some(h) = args.step {
-        if !(h.is_finite() && h > 0.0 && h >= args.period * 1e-9) {
-            bail!("--step must be finite, positive and at least 1e-9 of the period, got {h}");
-        }
-    }
-    if let Some(file) = &args.plot {
-        crate::output::check_figure(file, "--plot", &[args.problem.robot.as_ref()])?;
-    }
-    let mut graph = Graph::new();
+/// The robot loaded for a run: its derivation, the laws (with `--constraint`'s relations) and
+/// the arm's points for the figure.
+struct Setup {
+    chain: kinsym::kinematics::Chain,
+    derivation: Derivation,
+    laws: Laws,
+    arm: TapeFunction,
+}
+
+/// Derives the problem and compiles the laws and the arm with the `--param` values.
+fn load(graph: &mut Graph, args: &SimulateArgs) -> Result<Setup> {
     let p = &args.problem;
-    let Loaded { chain, derivation: d } = crate::problem::derive_all(&mut graph, p)?;
-    let task = d.model.task;
-    let params = parse_params(&graph, &d, p.param.as_deref())?;
+    let kinsym::problem::Loaded { chain, derivation: d } = crate::problem::derive_all(graph, p)?;
+    let params = parse_params(graph, &d, p.param.as_deref())?;
     let params: Vec<(&str, f64)> = params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let unbound = "the robot has symbolic parameters: give their values with --param";
-    let mut laws = Laws::new(&graph, &d, &params).context(unbound)?;
+    let mut laws = Laws::new(graph, &d, &params).context(unbound)?;
     if let Some(text) = &args.constraint {
         let relations = text
             .split(';')
             .map(|r| {
-                kinsym::parse::parse(&mut graph, r.trim())
+                kinsym::parse::parse(graph, r.trim())
                     .map_err(|e| anyhow!("--constraint '{}': {e}", r.trim()))
             })
             .collect::<Result<Vec<ExprId>>>()?;
-        laws = laws.with_relations(&graph, &d, &relations, &params).context("--constraint")?;
+        laws = laws.with_relations(graph, &d, &relations, &params).context("--constraint")?;
     }
-    let arm_exprs = kinsym::trajectory::arm_points(&mut graph, &chain, &d.model.joints);
-    let arm = TapeFunction::new(&graph, &d.model.joints, &arm_exprs, &params).context(unbound)?;
-    let model = laws.model();
+    let arm_exprs = kinsym::trajectory::arm_points(graph, &chain, &d.model.joints);
+    let arm = TapeFunction::new(graph, &d.model.joints, &arm_exprs, &params).context(unbound)?;
+    Ok(Setup { chain, derivation: d, laws, arm })
+}
+
+/// The path of `--path` and the start on it: Newton from `--guess` (which also gives the
+/// reference pose of spatial paths), then the path checked to stay in the workspace.
+fn path_and_start(args: &SimulateArgs, model: &SymbolicModel) -> Result<(BoxedPath, Start)> {
     let (n, m) = (model.dof(), model.task_dim());
     let guess = match &args.guess {
         Some(text) => parse_list(text, "--guess")?,
@@ -357,8 +337,7 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     let guess = DVector::from_vec(guess);
     let reference = model.kinematics().pose(guess.as_slice()).context("the pose at --guess")?;
     let path = parse_path(&args.path, model.kind(), m, args.period, reference)?;
-    let closed = path.is_closed();
-    if !closed && args.cycles > 1 {
+    if !path.is_closed() && args.cycles > 1 {
         bail!("--cycles: the path '{}' is open and runs once", args.path);
     }
     let (x0, _) = path.sample(0.0);
@@ -367,12 +346,12 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
     // A path that leaves the workspace is reported before any law runs into it.
     check_reach(model, &*path, &start.q, REACH_SAMPLES)
         .with_context(|| format!("--path {}", args.path))?;
-    // Newton finds an extremum of g on the fibre, which may be of the other kind.
-    let extremum = match start.curvature {
-        Some(c) if c < 0.0 => format!(", a maximum of g on its fibre (d²g/ds² = {c:.3e})"),
-        Some(c) if c > 0.0 => format!(", a minimum of g on its fibre (d²g/ds² = {c:.3e})"),
-        _ => String::new(),
-    };
+    Ok((path, start))
+}
+
+/// What the header says of q(0): Newton finds an extremum of g on the fibre, of either kind.
+/// Warns when it is not the kind the objective asks for.
+fn extremum(start: &Start, d: &Derivation) -> String {
     let wanted_max = matches!(d.objective.sense(), kinsym::objective::Sense::Maximize);
     if let Some(c) = start.curvature {
         if (c > 0.0 && wanted_max) || (c < 0.0 && !wanted_max) {
@@ -382,111 +361,104 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
             );
         }
     }
-    let integrator = match args.integrator {
-        IntegratorKind::Dopri => {
-            Integrator::DormandPrince { rtol: args.tolerance, atol: args.tolerance * 1e-2 }
-        }
-        IntegratorKind::Rk4 => Integrator::Rk4 { step: args.step.unwrap_or(args.period / 400.0) },
-    };
-    let policy = match args.limits {
-        Limits::Warn => LimitPolicy::Warn,
-        Limits::Error => LimitPolicy::Error,
-        Limits::Ignore => LimitPolicy::Ignore,
-    };
-    let periodic = chain.joints().map(|j| j.kind == JointKind::Revolute).collect();
-    let options = Options::default()
-        .with_cycles(args.cycles)
-        .with_integrator(integrator)
-        .with_clik(args.clik)
-        .with_limits(d.model.limits.clone(), policy)
-        .with_periodic(periodic);
-    let settings = LawSettings {
-        gain: args.gain,
-        damping: args.damping,
-        damping_threshold: args.damping_threshold,
-        ..LawSettings::default()
-    };
-    let experiment =
-        Experiment { laws: &laws, settings, path: &*path, start: start.q.clone(), options };
-    let total = (laws_wanted.len() as f64 * args.cycles as f64 * path.period() * 1000.0) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total.max(1));
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("simulating {bar:30} {percent}% {elapsed}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    match start.curvature {
+        Some(c) if c < 0.0 => format!(", a maximum of g on its fibre (d²g/ds² = {c:.3e})"),
+        Some(c) if c > 0.0 => format!(", a minimum of g on its fibre (d²g/ds² = {c:.3e})"),
+        _ => String::new(),
+    }
+}
+
+/// A progress bar over `total` milliseconds of path time, drawn only when stderr is a
+/// terminal.
+fn progress_bar(total: u64) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total.max(1));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("simulating {bar:30} {percent}% {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Runs the laws of the experiment, in parallel, with a progress bar.
+fn run_laws(experiment: &Experiment<'_>, which: &[Law]) -> Result<Vec<Outcome>> {
+    let cycles = experiment.options.cycles as f64;
+    let total = (which.len() as f64 * cycles * experiment.path.period() * 1000.0) as u64;
+    let bar = progress_bar(total);
     // Milliseconds of path time done, per law: the bar advances by each law's increments.
-    let done: Vec<AtomicU64> = laws_wanted.iter().map(|_| AtomicU64::new(0)).collect();
+    let done: Vec<AtomicU64> = which.iter().map(|_| AtomicU64::new(0)).collect();
     let progress = |law: usize, t: f64| {
         let now = (t * 1000.0) as u64;
         let before = done[law].swap(now, Ordering::Relaxed);
         bar.inc(now.saturating_sub(before));
     };
     let outcomes: Vec<Outcome> = experiment
-        .run(&laws_wanted, &progress)
+        .run(which, &progress)
         .context("building the laws")?
         .into_iter()
         .map(|r| Outcome { law: r.law, run: r.run.map_err(|e| e.to_string()) })
         .collect();
     bar.finish_and_clear();
+    Ok(outcomes)
+}
 
-    for o in &outcomes {
-        if let Ok(run) = &o.run {
-            for w in &run.warnings {
-                eprintln!("warning: {}: {w}", o.law.name());
-            }
-        }
-    }
-    for w in crossing_warnings(&mut graph, &d, &p.robot, &outcomes) {
-        eprintln!("warning: {w}");
-    }
-    match args.format {
-        Format::Json => {
-            let v = Value::Array(outcomes.iter().map(|o| run_json(o, closed)).collect());
-            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
-        }
-        Format::Text => {
-            let q0: Vec<String> = start.q.iter().map(|v| format!("{v:.6}")).collect();
-            let (duration, measure) = if closed {
-                (
-                    format!("{} cycle(s) of period {:.6}", args.cycles, args.period),
-                    "closure = ‖q(kT) − q(0)‖ in rad",
-                )
-            } else {
-                (
-                    format!("open, run once in {:.6}", args.period),
-                    "end error = ‖x(T) ⊖ f(q(T))‖ at the end of the path, in task units",
-                )
-            };
-            writeln!(
-                out,
-                "robot {}, objective {}, path {}, {duration}\nq(0) = ({}) on G = 0{extremum} (Newton: {} iterations, residual {:.1e})\n{measure}\n",
-                p.robot,
-                p.objective,
-                args.path,
-                q0.join(", "),
-                start.iterations,
-                start.residual
-            )?;
-            out.write_all(text_table(&outcomes, closed).as_bytes())?;
-        }
-    }
-    if let Some(file) = &args.plot {
-        let planar = matches!(
-            task,
-            kinsym::kinematics::Task::PlanarPosition | kinsym::kinematics::Task::PlanarPose
-        );
-        let runs: Vec<(&str, std::result::Result<&Run, &str>)> = outcomes
-            .iter()
-            .map(|o| (o.law.name(), o.run.as_ref().map_err(String::as_str)))
-            .collect();
-        let svg = kinsym::trajectory::figure(&runs, &arm, planar, &*path)?;
-        crate::output::write_file(file, svg.as_bytes())?;
-    }
+/// The header and the table of the text output.
+fn write_text(
+    out: &mut dyn Write,
+    args: &SimulateArgs,
+    start: &Start,
+    extremum: &str,
+    outcomes: &[Outcome],
+    closed: bool,
+) -> Result<()> {
+    let q0: Vec<String> = start.q.iter().map(|v| format!("{v:.6}")).collect();
+    let (duration, measure) = if closed {
+        (
+            format!("{} cycle(s) of period {:.6}", args.cycles, args.period),
+            "closure = ‖q(kT) − q(0)‖ in rad",
+        )
+    } else {
+        (
+            format!("open, run once in {:.6}", args.period),
+            "end error = ‖x(T) ⊖ f(q(T))‖ at the end of the path, in task units",
+        )
+    };
+    writeln!(
+        out,
+        "robot {}, objective {}, path {}, {duration}\nq(0) = ({}) on G = 0{extremum} (Newton: {} iterations, residual {:.1e})\n{measure}\n",
+        args.problem.robot,
+        args.problem.objective,
+        args.path,
+        q0.join(", "),
+        start.iterations,
+        start.residual
+    )?;
+    out.write_all(text_table(outcomes, closed).as_bytes())?;
+    Ok(())
+}
+
+/// The `--plot` figure: joint angles and the arm at each cycle start, for each law.
+fn write_plot(
+    file: &std::path::Path,
+    setup: &Setup,
+    path: &BoxedPath,
+    outcomes: &[Outcome],
+) -> Result<()> {
+    let planar = matches!(
+        setup.derivation.model.task,
+        kinsym::kinematics::Task::PlanarPosition | kinsym::kinematics::Task::PlanarPose
+    );
+    let runs: Vec<(&str, std::result::Result<&Run, &str>)> =
+        outcomes.iter().map(|o| (o.law.name(), o.run.as_ref().map_err(String::as_str))).collect();
+    let svg = kinsym::trajectory::figure(&runs, &setup.arm, planar, &**path)?;
+    crate::output::write_file(file, svg.as_bytes())?;
+    Ok(())
+}
+
+/// The error naming every law that stopped early or could not start, if any did.
+fn stopped(outcomes: &[Outcome]) -> Result<()> {
     let stopped: Vec<String> = outcomes
         .iter()
         .filter_map(|o| match &o.run {
@@ -498,4 +470,57 @@ pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
         bail!("{}", stopped.join("; "));
     }
     Ok(())
+}
+
+/// Runs `kinsym simulate`.
+pub fn run(args: &SimulateArgs, out: &mut dyn Write) -> Result<()> {
+    let laws_wanted = parse_laws(&args.law)?;
+    let spec = args.spec();
+    spec.validate()?;
+    if let Some(file) = &args.plot {
+        crate::output::check_figure(file, "--plot", &[args.problem.robot.as_ref()])?;
+    }
+    let mut graph = Graph::new();
+    let setup = load(&mut graph, args)?;
+    let (d, laws) = (&setup.derivation, &setup.laws);
+    let (path, start) = path_and_start(args, laws.model())?;
+    let closed = path.is_closed();
+    let extremum = extremum(&start, d);
+    let policy = match args.limits {
+        Limits::Warn => LimitPolicy::Warn,
+        Limits::Error => LimitPolicy::Error,
+        Limits::Ignore => LimitPolicy::Ignore,
+    };
+    let periodic = setup.chain.joints().map(|j| j.kind == JointKind::Revolute).collect();
+    let options =
+        spec.options().with_limits(d.model.limits.clone(), policy).with_periodic(periodic);
+    let experiment = Experiment {
+        laws,
+        settings: spec.settings.clone(),
+        path: &*path,
+        start: start.q.clone(),
+        options,
+    };
+    let outcomes = run_laws(&experiment, &laws_wanted)?;
+    for o in &outcomes {
+        if let Ok(run) = &o.run {
+            for w in &run.warnings {
+                eprintln!("warning: {}: {w}", o.law.name());
+            }
+        }
+    }
+    for w in crossing_warnings(&mut graph, d, &args.problem.robot, &outcomes) {
+        eprintln!("warning: {w}");
+    }
+    match args.format {
+        Format::Json => {
+            let v = Value::Array(outcomes.iter().map(|o| run_json(o, closed)).collect());
+            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        }
+        Format::Text => write_text(out, args, &start, &extremum, &outcomes, closed)?,
+    }
+    if let Some(file) = &args.plot {
+        write_plot(file, &setup, &path, &outcomes)?;
+    }
+    stopped(&outcomes)
 }
