@@ -1,6 +1,7 @@
 //! Integration tests of the kinsym workspace: one binary whose modules mirror the library, so
 //! that linking stays cheap.
 
+mod arms;
 mod codegen;
 mod derivation;
 mod derive;
