@@ -17,6 +17,28 @@ pub trait FromTape<const M: usize>: TaskSpace<M> {
 
     /// The value from the tip position, its rotation (rows) and f (vector tasks only).
     fn value(position: [f64; 3], rotation: [[f64; 3]; 3], f: &[f64]) -> Self::Value;
+
+    /// The value from its numbers in [`TaskSpace::for_each`]'s order, `None` for a slice of
+    /// another length.
+    fn from_flat(values: &[f64]) -> Option<Self::Value>;
+}
+
+/// The numbers of a value, in [`TaskSpace::for_each`]'s order.
+pub(super) fn flat<T: TaskSpace<M>, const M: usize>(value: &T::Value) -> Vec<f64> {
+    let mut out = Vec::new();
+    T::for_each(value, &mut |v| out.push(v));
+    out
+}
+
+/// An array from a slice of exactly its length.
+fn array<const K: usize>(values: &[f64]) -> Option<[f64; K]> {
+    values.try_into().ok()
+}
+
+/// Rows of 3 from 9 numbers.
+fn rows3(values: &[f64]) -> Option<[[f64; 3]; 3]> {
+    let v: [f64; 9] = array(values)?;
+    Some([[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]])
 }
 
 impl FromTape<6> for Pose {
@@ -30,6 +52,16 @@ impl FromTape<6> for Pose {
             [0.0, 0.0, 0.0, 1.0],
         ]
     }
+
+    fn from_flat(values: &[f64]) -> Option<[[f64; 4]; 4]> {
+        let v: [f64; 16] = array(values)?;
+        Some([
+            [v[0], v[1], v[2], v[3]],
+            [v[4], v[5], v[6], v[7]],
+            [v[8], v[9], v[10], v[11]],
+            [v[12], v[13], v[14], v[15]],
+        ])
+    }
 }
 
 impl FromTape<3> for Position {
@@ -37,6 +69,10 @@ impl FromTape<3> for Position {
 
     fn value(p: [f64; 3], _: [[f64; 3]; 3], _: &[f64]) -> [f64; 3] {
         p
+    }
+
+    fn from_flat(values: &[f64]) -> Option<[f64; 3]> {
+        array(values)
     }
 }
 
@@ -46,6 +82,10 @@ impl FromTape<2> for PlanarPosition {
     fn value(_: [f64; 3], _: [[f64; 3]; 3], f: &[f64]) -> [f64; 2] {
         [f[0], f[1]]
     }
+
+    fn from_flat(values: &[f64]) -> Option<[f64; 2]> {
+        array(values)
+    }
 }
 
 impl FromTape<3> for PlanarPose {
@@ -54,6 +94,10 @@ impl FromTape<3> for PlanarPose {
     fn value(_: [f64; 3], _: [[f64; 3]; 3], f: &[f64]) -> [f64; 3] {
         [f[0], f[1], f[2]]
     }
+
+    fn from_flat(values: &[f64]) -> Option<[f64; 3]> {
+        array(values)
+    }
 }
 
 impl FromTape<3> for Orientation {
@@ -61,6 +105,10 @@ impl FromTape<3> for Orientation {
 
     fn value(_: [f64; 3], r: [[f64; 3]; 3], _: &[f64]) -> [[f64; 3]; 3] {
         r
+    }
+
+    fn from_flat(values: &[f64]) -> Option<[[f64; 3]; 3]> {
+        rows3(values)
     }
 }
 
@@ -86,6 +134,18 @@ pub enum InterpretedError {
     /// A symbol (a robot parameter) has no value.
     #[error(transparent)]
     Eval(#[from] EvalError),
+    /// More joints than [`super::DynamicIk`] is instantiated for.
+    #[error(
+        "kinsym ik handles 1 to {max} joints (and at least the task's {m}); this robot has {dof}"
+    )]
+    Joints {
+        /// The robot's joints.
+        dof: usize,
+        /// The task dimension.
+        m: usize,
+        /// The most joints handled.
+        max: usize,
+    },
 }
 
 /// A derivation's f, J, G, J_e and g as tapes, for [`super::solve`].

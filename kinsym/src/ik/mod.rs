@@ -32,11 +32,17 @@ mod rng;
 mod task;
 
 #[cfg(feature = "symbolic")]
+pub mod batch;
+#[cfg(feature = "symbolic")]
+mod dynamic;
+#[cfg(feature = "symbolic")]
 mod interpreted;
 
 pub use algorithm::{pinv_newton, solve};
 #[cfg(feature = "symbolic")]
-pub use interpreted::{Interpreted, InterpretedError};
+pub use dynamic::{DynamicIk, DynamicSolution, Method};
+#[cfg(feature = "symbolic")]
+pub use interpreted::{FromTape, Interpreted, InterpretedError};
 pub use task::{Orientation, PlanarPose, PlanarPosition, Pose, Position, TaskSpace};
 
 /// What a solver must provide for [`solve`]: N joints, a task of M coordinates, and the
@@ -126,11 +132,13 @@ pub struct IkSolution<const N: usize> {
 }
 
 /// Which budget ran out.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum Budget {
     /// [`IkOptions::time_limit`].
+    #[error("time")]
     Time,
     /// [`IkOptions::max_iterations`].
+    #[error("iteration")]
     Iterations,
 }
 
@@ -140,6 +148,16 @@ pub enum IkError {
     /// The target, the seed or an option is NaN or infinite.
     #[error("non-finite input: {0}")]
     NonFinite(&'static str),
+    /// A target or seed given as numbers has the wrong count (run-time sizes only).
+    #[error("{what} has {got} numbers; {expected} expected")]
+    Length {
+        /// The target or the seed.
+        what: &'static str,
+        /// The count given.
+        got: usize,
+        /// The counts accepted.
+        expected: &'static str,
+    },
     /// The seed violates a joint limit.
     #[error("the seed's joint {joint} = {value} lies outside its limits [{lower}, {upper}]")]
     SeedOutsideLimits {
@@ -174,7 +192,7 @@ pub enum IkError {
     },
     /// Every restart ended at a configuration where the error no longer decreases: the target
     /// is out of reach (or within reach only outside the limits).
-    #[error("unreachable: the best configuration found is {position_error:e} m and {orientation_error:e} rad off after {restarts} restarts")]
+    #[error("unreachable: the best configuration found is {position_error:.3e} m and {orientation_error:.3e} rad off after {restarts} restarts")]
     Unreachable {
         /// The best position error found (largest component, metres).
         position_error: f64,
@@ -184,7 +202,7 @@ pub enum IkError {
         restarts: u32,
     },
     /// The budget ran out while the error was still decreasing.
-    #[error("{budget:?} budget exhausted: the best configuration found is {position_error:e} m and {orientation_error:e} rad off after {restarts} restarts")]
+    #[error("{budget} budget exhausted: the best configuration found is {position_error:.3e} m and {orientation_error:.3e} rad off after {restarts} restarts")]
     Exhausted {
         /// Which budget.
         budget: Budget,

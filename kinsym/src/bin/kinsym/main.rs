@@ -18,6 +18,7 @@ use kinsym::evaluation::Evaluator;
 use kinsym::show;
 use kinsym::Graph;
 
+mod ik;
 mod map;
 mod output;
 mod paper;
@@ -87,6 +88,10 @@ enum Command {
     /// Draw where the extended Jacobian has solutions and where det J_e and det JJᵀ vanish,
     /// over the workspace (planar arms) and a 2-D joint slice, as an SVG file.
     Map(map::MapArgs),
+    /// Joint angles for a target pose (or position): Levenberg–Marquardt onto the target, then
+    /// Newton with the extended Jacobian onto G = 0, on the interpreted derivation; one target
+    /// or a batch from a JSON file with a summary (solve rate, mean/median/p99 time).
+    Ik(ik::IkArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -186,6 +191,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         }
         Command::Poles(args) => poles::run(args, out)?,
         Command::Map(args) => map::run(args, out)?,
+        Command::Ik(args) => ik::run(&args, out)?,
     }
     Ok(())
 }
