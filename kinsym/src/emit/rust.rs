@@ -194,139 +194,85 @@ fn instr_operands(i: &Instr) -> Vec<Operand> {
     }
 }
 
-/// Lowers the program to statements. `input_names[a]` are the Rust names of input array `a`'s
-/// entries (the caller destructures the arrays into them).
-pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
-    let mut names: Vec<TokenStream> = Vec::with_capacity(program.instrs.len());
-    let mut used: FxHashSet<String> = input_names.iter().flatten().cloned().collect();
-    let mut statements = Statements::new(program.instrs.len());
-    let mut temp = 0usize;
-    let mut fresh = |wanted: Option<&String>, used: &mut FxHashSet<String>| -> String {
+/// The names taken in a body, and fresh ones: the program's own name where it is free,
+/// otherwise the next free `t1, t2, …`.
+struct Names {
+    used: FxHashSet<String>,
+    temp: usize,
+}
+
+impl Names {
+    fn fresh(&mut self, wanted: Option<&String>) -> String {
         if let Some(w) = wanted {
-            if used.insert(w.clone()) {
+            if self.used.insert(w.clone()) {
                 return w.clone();
             }
         }
         loop {
-            temp += 1;
-            let candidate = format!("t{temp}");
-            if used.insert(candidate.clone()) {
+            self.temp += 1;
+            let candidate = format!("t{}", self.temp);
+            if self.used.insert(candidate.clone()) {
                 return candidate;
             }
         }
-    };
-    let operand = |o: &Operand, names: &[TokenStream]| -> TokenStream {
-        match o {
-            Operand::Slot(s) => names[*s as usize].clone(),
-            Operand::Const(c) => float(*c),
-        }
-    };
-    let uses = program.uses();
-    // Nesting depth of each slot's expression (0 for a named `let`).
-    let mut depth: Vec<usize> = Vec::with_capacity(program.instrs.len());
-    let mut input_used: Vec<Vec<bool>> = input_names.iter().map(|n| vec![false; n.len()]).collect();
-    for (i, instr) in program.instrs.iter().enumerate() {
-        match instr {
-            Instr::Input { array, index } => {
-                let id = ident(&input_names[*array][*index]);
-                input_used[*array][*index] |= uses[i] > 0;
-                names.push(quote!(#id));
-            }
-            Instr::SinCos(a) => {
-                let s = fresh(program.names[i].as_ref(), &mut used);
-                let c = fresh(program.names.get(i + 1).and_then(|n| n.as_ref()), &mut used);
-                let (si, ci) = (ident(&s), ident(&c));
-                let arg = operand(a, &names);
-                // One call for both when both are needed; otherwise only the one that is.
-                let (sin_used, cos_used) = (uses[i] > 0, uses.get(i + 1).is_some_and(|&u| u > 0));
-                match (sin_used, cos_used) {
-                    (true, false) => {
-                        statements.push(std::slice::from_ref(&si), quote!(#si = #arg.sin();))
-                    }
-                    (false, true) => {
-                        statements.push(std::slice::from_ref(&ci), quote!(#ci = #arg.cos();))
-                    }
-                    _ => statements
-                        .push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #arg.sin_cos();)),
-                }
-                names.push(quote!(#si));
-                // The cosine slot is the next instruction; its name is fixed here.
-                names.push(quote!(#ci));
-            }
-            Instr::Cos => {}
-            other => {
-                let value = match other {
-                    Instr::Add(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a + #b)
-                    }
-                    Instr::Sub(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a - #b)
-                    }
-                    Instr::Mul(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a * #b)
-                    }
-                    Instr::Div(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a / #b)
-                    }
-                    Instr::Neg(a) => {
-                        let a = operand(a, &names);
-                        quote!(-#a)
-                    }
-                    Instr::Func(f, a) => {
-                        let a = operand(a, &names);
-                        match f {
-                            Func::Sin => quote!(#a.sin()),
-                            Func::Cos => quote!(#a.cos()),
-                            Func::Sqrt => quote!(#a.sqrt()),
-                            Func::Exp => quote!(#a.exp()),
-                            Func::Ln => quote!(#a.ln()),
-                            Func::Abs => quote!(#a.abs()),
-                            // sign(0) = 0, unlike f64::signum; still branch-free.
-                            Func::Sign => quote!((#a.signum() * f64::from(u8::from(#a != 0.0)))),
-                        }
-                    }
-                    // Handled by their own arms above.
-                    Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(::core::f64::NAN),
-                };
-                // A temporary read once, and not named by the program, is written into its
-                // reader (`let t3 = a * b + c;`), up to a small nesting depth, so the source
-                // stays short without hiding shared values behind repeated text.
-                let operand_depth = instr_operands(other)
-                    .iter()
-                    .filter_map(|o| match o {
-                        Operand::Slot(s) => Some(depth[*s as usize]),
-                        Operand::Const(_) => None,
-                    })
-                    .max()
-                    .unwrap_or(0);
-                if uses[i] == 1 && program.names[i].is_none() && operand_depth < MAX_INLINE_DEPTH {
-                    names.push(quote!((#value)));
-                    depth.push(operand_depth + 1);
-                } else {
-                    let name = fresh(program.names[i].as_ref(), &mut used);
-                    let id = ident(&name);
-                    statements.push(std::slice::from_ref(&id), quote!(#id = #value;));
-                    names.push(quote!(#id));
-                    depth.push(0);
-                }
-                continue;
-            }
-        }
-        // Inputs and sin_cos pairs are named; the Cos slot was filled with its SinCos.
-        match instr {
-            Instr::Cos => {}
-            Instr::SinCos(_) => depth.extend([0, 0]),
-            _ => depth.push(0),
-        }
     }
-    let outputs = program.outputs.iter().map(|o| strip_parens(operand(o, &names))).collect();
-    let patterns = input_names
+}
+
+/// An operand as tokens: the expression of its slot, or the constant.
+fn operand(o: &Operand, names: &[TokenStream]) -> TokenStream {
+    match o {
+        Operand::Slot(s) => names[*s as usize].clone(),
+        Operand::Const(c) => float(*c),
+    }
+}
+
+/// The expression computed by an arithmetic or function instruction (not `Input`, `SinCos` or
+/// `Cos`, which name their values themselves), over its operands' tokens.
+fn value(instr: &Instr, names: &[TokenStream]) -> TokenStream {
+    match instr {
+        Instr::Add(a, b) => {
+            let (a, b) = (operand(a, names), operand(b, names));
+            quote!(#a + #b)
+        }
+        Instr::Sub(a, b) => {
+            let (a, b) = (operand(a, names), operand(b, names));
+            quote!(#a - #b)
+        }
+        Instr::Mul(a, b) => {
+            let (a, b) = (operand(a, names), operand(b, names));
+            quote!(#a * #b)
+        }
+        Instr::Div(a, b) => {
+            let (a, b) = (operand(a, names), operand(b, names));
+            quote!(#a / #b)
+        }
+        Instr::Neg(a) => {
+            let a = operand(a, names);
+            quote!(-#a)
+        }
+        Instr::Func(f, a) => {
+            let a = operand(a, names);
+            match f {
+                Func::Sin => quote!(#a.sin()),
+                Func::Cos => quote!(#a.cos()),
+                Func::Sqrt => quote!(#a.sqrt()),
+                Func::Exp => quote!(#a.exp()),
+                Func::Ln => quote!(#a.ln()),
+                Func::Abs => quote!(#a.abs()),
+                // sign(0) = 0, unlike f64::signum; still branch-free.
+                Func::Sign => quote!((#a.signum() * f64::from(u8::from(#a != 0.0)))),
+            }
+        }
+        // Named by `body` itself.
+        Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(::core::f64::NAN),
+    }
+}
+
+/// The destructuring pattern of each input array: the entries used by name, the others `_`.
+fn patterns(input_names: &[Vec<String>], input_used: &[Vec<bool>]) -> Vec<TokenStream> {
+    input_names
         .iter()
-        .zip(&input_used)
+        .zip(input_used)
         .map(|(names, used)| {
             let items = names.iter().zip(used).map(|(n, &u)| {
                 if u {
@@ -338,8 +284,104 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
             });
             quote!([#(#items),*])
         })
-        .collect();
-    Body { statements: statements.finish(), outputs, patterns }
+        .collect()
+}
+
+/// The program being lowered and what is known so far: one expression and one nesting depth
+/// (0 for a named value) per slot.
+struct Lowering<'a> {
+    program: &'a Program,
+    uses: Vec<usize>,
+    names: Vec<TokenStream>,
+    depth: Vec<usize>,
+    taken: Names,
+    statements: Statements,
+}
+
+impl Lowering<'_> {
+    /// The `sin_cos` of slot `i` (its cosine is slot `i + 1`): one call for both when both are
+    /// needed, otherwise only the one that is.
+    fn sin_cos(&mut self, i: usize, arg: &Operand) {
+        let p = self.program;
+        let s = self.taken.fresh(p.names[i].as_ref());
+        let c = self.taken.fresh(p.names.get(i + 1).and_then(|n| n.as_ref()));
+        let (si, ci) = (ident(&s), ident(&c));
+        let arg = operand(arg, &self.names);
+        let (sin_used, cos_used) = (self.uses[i] > 0, self.uses.get(i + 1).is_some_and(|&u| u > 0));
+        match (sin_used, cos_used) {
+            (true, false) => {
+                self.statements.push(std::slice::from_ref(&si), quote!(#si = #arg.sin();))
+            }
+            (false, true) => {
+                self.statements.push(std::slice::from_ref(&ci), quote!(#ci = #arg.cos();))
+            }
+            _ => self
+                .statements
+                .push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #arg.sin_cos();)),
+        }
+        self.names.push(quote!(#si));
+        // The cosine slot is the next instruction; its name is fixed here.
+        self.names.push(quote!(#ci));
+        self.depth.extend([0, 0]);
+    }
+
+    /// An arithmetic or function instruction at slot `i`. A temporary read once, and not named
+    /// by the program, is written into its reader (`let t3 = a * b + c;`), up to a small
+    /// nesting depth, so the source stays short without hiding shared values behind repeated
+    /// text.
+    fn arithmetic(&mut self, i: usize, instr: &Instr) {
+        let value = value(instr, &self.names);
+        let operand_depth = instr_operands(instr)
+            .iter()
+            .filter_map(|o| match o {
+                Operand::Slot(s) => Some(self.depth[*s as usize]),
+                Operand::Const(_) => None,
+            })
+            .max()
+            .unwrap_or(0);
+        let p = self.program;
+        if self.uses[i] == 1 && p.names[i].is_none() && operand_depth < MAX_INLINE_DEPTH {
+            self.names.push(quote!((#value)));
+            self.depth.push(operand_depth + 1);
+        } else {
+            let name = self.taken.fresh(p.names[i].as_ref());
+            let id = ident(&name);
+            self.statements.push(std::slice::from_ref(&id), quote!(#id = #value;));
+            self.names.push(quote!(#id));
+            self.depth.push(0);
+        }
+    }
+}
+
+/// Lowers the program to statements. `input_names[a]` are the Rust names of input array `a`'s
+/// entries (the caller destructures the arrays into them).
+pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
+    let mut l = Lowering {
+        program,
+        uses: program.uses(),
+        names: Vec::with_capacity(program.instrs.len()),
+        depth: Vec::with_capacity(program.instrs.len()),
+        taken: Names { used: input_names.iter().flatten().cloned().collect(), temp: 0 },
+        statements: Statements::new(program.instrs.len()),
+    };
+    let mut input_used: Vec<Vec<bool>> = input_names.iter().map(|n| vec![false; n.len()]).collect();
+    for (i, instr) in program.instrs.iter().enumerate() {
+        match instr {
+            Instr::Input { array, index } => {
+                let id = ident(&input_names[*array][*index]);
+                input_used[*array][*index] |= l.uses[i] > 0;
+                l.names.push(quote!(#id));
+                l.depth.push(0);
+            }
+            Instr::SinCos(a) => l.sin_cos(i, a),
+            // Filled with its SinCos.
+            Instr::Cos => {}
+            other => l.arithmetic(i, other),
+        }
+    }
+    let outputs = program.outputs.iter().map(|o| strip_parens(operand(o, &l.names))).collect();
+    let patterns = patterns(input_names, &input_used);
+    Body { statements: l.statements.finish(), outputs, patterns }
 }
 
 #[cfg(test)]
