@@ -168,6 +168,116 @@ pub fn dot(graph: &mut Graph, a: &[ExprId], b: &[ExprId]) -> ExprId {
     graph.add(&t)
 }
 
+/// The numerators of Cramer's rule for `A x = [b; 0]`, the right-hand side zero past its first
+/// `b.len()` entries: N_i = Σ_{j<k} b_j·C_ji, where C_ji = (−1)^(i+j)·M_ji is the cofactor of
+/// `A` for row j and column i; then x_i = N_i / det A (N is adj(A)·[b; 0]). Each cofactor
+/// table is one [`Minors`] over `A` without row j.
+pub fn cramer_numerators(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<ExprId> {
+    let n = a.len();
+    let mut terms: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+    for (j, &bj) in b.iter().enumerate() {
+        let rows: Vec<Vec<ExprId>> =
+            a.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, r)| r.clone()).collect();
+        let mut minors = Minors::new(rows);
+        for (i, t) in terms.iter_mut().enumerate() {
+            let cols: Vec<usize> = (0..n).filter(|&c| c != i).collect();
+            let m = minors.minor(graph, &cols);
+            let signed = if (i + j) % 2 == 0 { m } else { graph.neg(m) };
+            t.push(graph.mul(&[bj, signed]));
+        }
+    }
+    terms.iter().map(|t| graph.add(t)).collect()
+}
+
+/// Hadamard's bound on |det A|: the product of the rows' Euclidean norms √(Σ aᵢⱼ²), the scale
+/// that makes a determinant relative.
+pub fn hadamard_bound(graph: &mut Graph, a: &[Vec<ExprId>]) -> ExprId {
+    let norms: Vec<ExprId> = a
+        .iter()
+        .map(|row| {
+            let sq = dot(graph, row, row);
+            graph.sqrt(sq)
+        })
+        .collect();
+    graph.mul(&norms)
+}
+
+/// `1 / e` (`e` itself in the degenerate case that the power cannot be formed).
+fn recip(graph: &mut Graph, e: ExprId) -> ExprId {
+    graph.pow(e, -1).unwrap_or(e)
+}
+
+/// Solves `A x = b` for a small square `A` by Cramer's rule, without branches:
+/// x_i = det(A with column i replaced by b) / det A, each determinant by [`det`].
+pub fn solve_cramer(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<ExprId> {
+    let det_a = det(graph, a);
+    let inv = recip(graph, det_a);
+    (0..a.len())
+        .map(|i| {
+            let replaced: Vec<Vec<ExprId>> = a
+                .iter()
+                .zip(b)
+                .map(|(row, &bi)| {
+                    let mut r = row.clone();
+                    r[i] = bi;
+                    r
+                })
+                .collect();
+            let num = det(graph, &replaced);
+            graph.mul(&[num, inv])
+        })
+        .collect()
+}
+
+/// Solves `A x = b` for a small symmetric positive-definite `A` without branches: by
+/// [`solve_cramer`] for m ≤ 2, by Cholesky otherwise (no pivoting needed for SPD): A = L Lᵀ,
+/// then L u = b and Lᵀ x = u, with the reciprocals of L's diagonal formed once.
+pub fn solve_spd(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<ExprId> {
+    let m = a.len();
+    if m <= 2 {
+        return solve_cramer(graph, a, b);
+    }
+    let (l, inv_diag) = cholesky(graph, a);
+    // L u = b, then Lᵀ x = u.
+    let mut u = vec![graph.int(0); m];
+    for i in 0..m {
+        let dot: Vec<ExprId> = (0..i).map(|k| graph.mul(&[l[i][k], u[k]])).collect();
+        let dot = graph.add(&dot);
+        let num = graph.sub(b[i], dot);
+        u[i] = graph.mul(&[num, inv_diag[i]]);
+    }
+    let mut x = vec![graph.int(0); m];
+    for i in (0..m).rev() {
+        let dot: Vec<ExprId> = (i + 1..m).map(|k| graph.mul(&[l[k][i], x[k]])).collect();
+        let dot = graph.add(&dot);
+        let num = graph.sub(u[i], dot);
+        x[i] = graph.mul(&[num, inv_diag[i]]);
+    }
+    x
+}
+
+/// The Cholesky factor L (lower-triangular, A = L Lᵀ) of a symmetric positive-definite `A`,
+/// and the reciprocals of its diagonal.
+fn cholesky(graph: &mut Graph, a: &[Vec<ExprId>]) -> (Vec<Vec<ExprId>>, Vec<ExprId>) {
+    let m = a.len();
+    let mut l = vec![vec![graph.int(0); m]; m];
+    let mut inv_diag = vec![graph.int(0); m];
+    for j in 0..m {
+        let sq: Vec<ExprId> = (0..j).map(|k| graph.pow(l[j][k], 2).unwrap_or(l[j][k])).collect();
+        let sq = graph.add(&sq);
+        let d = graph.sub(a[j][j], sq);
+        l[j][j] = graph.sqrt(d);
+        inv_diag[j] = recip(graph, l[j][j]);
+        for i in j + 1..m {
+            let dot: Vec<ExprId> = (0..j).map(|k| graph.mul(&[l[i][k], l[j][k]])).collect();
+            let dot = graph.add(&dot);
+            let num = graph.sub(a[i][j], dot);
+            l[i][j] = graph.mul(&[num, inv_diag[j]]);
+        }
+    }
+    (l, inv_diag)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,6 +309,106 @@ mod tests {
         let b = berkowitz_det(&mut g, &a);
         assert!(crate::simplify::equivalent(&mut g, l, leibniz).unwrap());
         assert!(crate::simplify::equivalent(&mut g, b, leibniz).unwrap());
+    }
+
+    /// Binds `a{i}_{j}` to `values[i][j]` and `b{i}` to `rhs[i]`.
+    fn bind(g: &mut Graph, values: &nalgebra::DMatrix<f64>, rhs: &[f64]) -> Bindings {
+        let mut b = Bindings::new(g);
+        for i in 0..values.nrows() {
+            for j in 0..values.ncols() {
+                let s = g.symbol_id(&format!("a{i}_{j}"));
+                b.set(s, values[(i, j)]);
+            }
+        }
+        for (i, &v) in rhs.iter().enumerate() {
+            let s = g.symbol_id(&format!("b{i}"));
+            b.set(s, v);
+        }
+        b
+    }
+
+    fn symbolic_vector(g: &mut Graph, n: usize) -> Vec<ExprId> {
+        (0..n).map(|i| g.symbol(&format!("b{i}"))).collect()
+    }
+
+    /// A well-conditioned test matrix with entries from a fixed sequence.
+    fn numeric_matrix(n: usize, seed: f64) -> nalgebra::DMatrix<f64> {
+        nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * n + j) as f64 * 0.913 + seed).sin();
+            if i == j {
+                x + 3.0
+            } else {
+                x
+            }
+        })
+    }
+
+    /// `exprs` evaluated at A = `values`, b = `rhs` equal `expected` to 1e-12 relative to its
+    /// largest entry.
+    #[track_caller]
+    fn assert_evaluates_to(
+        g: &mut Graph,
+        exprs: &[ExprId],
+        values: &nalgebra::DMatrix<f64>,
+        rhs: &[f64],
+        expected: &nalgebra::DVector<f64>,
+    ) {
+        let got = Tape::new(g, exprs).eval(&bind(g, values, rhs));
+        let scale = expected.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
+        let error = got.iter().zip(expected.iter()).fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+        assert!(error <= 1e-12 * scale, "{got:?} vs {expected:?}");
+    }
+
+    #[test]
+    fn cramer_and_cholesky_solves_agree_with_lu() {
+        for n in 1..=4 {
+            let mut g = Graph::new();
+            let a = symbolic_matrix(&mut g, n, n);
+            let b = symbolic_vector(&mut g, n);
+            let general = solve_cramer(&mut g, &a, &b);
+            let spd = solve_spd(&mut g, &a, &b);
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 1.7).cos()).collect();
+            let rhs_v = nalgebra::DVector::from_column_slice(&rhs);
+            // A general matrix for Cramer's rule, M Mᵀ + I (symmetric positive definite) for
+            // Cholesky; the reference is nalgebra's LU with partial pivoting.
+            let m = numeric_matrix(n, 0.3);
+            let expected = m.clone().lu().solve(&rhs_v).unwrap();
+            assert_evaluates_to(&mut g, &general, &m, &rhs, &expected);
+            let s = &m * m.transpose() + nalgebra::DMatrix::identity(n, n);
+            let expected = s.clone().lu().solve(&rhs_v).unwrap();
+            assert_evaluates_to(&mut g, &spd, &s, &rhs, &expected);
+        }
+    }
+
+    #[test]
+    fn cramer_numerators_are_the_adjugate_times_the_padded_rhs() {
+        let n = 4;
+        let mut g = Graph::new();
+        let a = symbolic_matrix(&mut g, n, n);
+        for k in 1..n {
+            let b = symbolic_vector(&mut g, k);
+            let numerators = cramer_numerators(&mut g, &a, &b);
+            let m = numeric_matrix(n, 1.1);
+            let rhs: Vec<f64> = (0..k).map(|i| 0.5 - i as f64).collect();
+            let mut padded = nalgebra::DVector::zeros(n);
+            padded.rows_mut(0, k).copy_from_slice(&rhs);
+            // adj(A)·v = det A · A⁻¹ v.
+            let expected = m.clone().lu().solve(&padded).unwrap() * m.determinant();
+            assert_evaluates_to(&mut g, &numerators, &m, &rhs, &expected);
+        }
+    }
+
+    #[test]
+    fn hadamard_bound_is_the_product_of_row_norms() {
+        let n = 3;
+        let mut g = Graph::new();
+        let a = symbolic_matrix(&mut g, n, n);
+        let bound = hadamard_bound(&mut g, &a);
+        let m = numeric_matrix(n, -0.4);
+        let got = Tape::new(&g, &[bound]).eval(&bind(&mut g, &m, &[]))[0];
+        let expected: f64 = m.row_iter().map(|r| r.norm()).product();
+        assert!((got - expected).abs() <= 1e-12 * expected, "{got} vs {expected}");
+        assert!(m.determinant().abs() <= got);
     }
 
     #[test]

@@ -83,7 +83,7 @@ pub struct Candidate {
     pub gradient: GradientForm,
     /// Its operations (q̇, det J_e and the Hadamard bound).
     pub ops: OpCount,
-    /// The weighted cost the choice minimises (see `cost` in this module's parent).
+    /// The weighted cost the choice minimises (see `cost` in `kernels.rs`).
     pub cost: usize,
     /// Its error against the stable reference.
     pub accuracy: Accuracy,
@@ -265,7 +265,7 @@ pub(super) fn choose(
             form: b.form,
             gradient: b.gradient,
             ops: b.program.op_count(),
-            cost: super::cost(&b.program),
+            cost: super::kernels::cost(&b.program),
             accuracy: accuracy(&b.program, n, &samples),
         });
         programs.push(b.program);

@@ -1,0 +1,77 @@
+//! Solver spec files: [`SolverSpec`] (a TOML file of `generated/robots/`), [`parse_spec`], and
+//! the spec as a [`ProblemSpec`], derived through the one problem path ([`derive_spec`]).
+
+use std::path::{Path, PathBuf};
+
+use crate::derivation::Derivation;
+use crate::expr::Graph;
+use crate::kinematics::Task;
+use crate::problem::ProblemSpec;
+
+use super::EmitError;
+
+/// What to generate: a robot, a task, an objective and the solver's name.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// The module / type name of the solver (a Rust identifier).
+    pub name: String,
+    /// A preset name, a `.toml` spec or a `.urdf` file (relative to the spec's directory).
+    pub robot: String,
+    /// The task; the robot's own when absent.
+    #[serde(default, deserialize_with = "task_from_name")]
+    pub task: Option<Task>,
+    /// The objective (see [`crate::objective::Objective::parse`]).
+    pub objective: String,
+    /// URDF base link.
+    #[serde(default)]
+    pub base: Option<String>,
+    /// URDF tip link.
+    #[serde(default)]
+    pub tip: Option<String>,
+}
+
+fn task_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Task>, D::Error> {
+    let name: Option<String> = serde::Deserialize::deserialize(d)?;
+    match name {
+        None => Ok(None),
+        Some(n) => Task::from_name(&n)
+            .map(Some)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown task '{n}'"))),
+    }
+}
+
+impl SolverSpec {
+    /// The problem the spec states (robot, links, task, objective), robot paths as written.
+    pub fn problem(&self) -> ProblemSpec {
+        ProblemSpec {
+            robot: self.robot.clone(),
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            task: self.task,
+            objective: self.objective.clone(),
+        }
+    }
+}
+
+/// Reads a solver spec from TOML text (see [`SolverSpec`]); the message has line and column.
+pub fn parse_spec(text: &str) -> Result<SolverSpec, String> {
+    toml::from_str(text).map_err(|e| e.message().to_owned() + &super::location(text, e.span()))
+}
+
+/// The robot file a spec names (`.toml` or `.urdf`, any case, as [`crate::kinematics::Chain::load`] tells
+/// them from presets), relative to the spec's directory `dir`; `None` for a preset.
+pub fn robot_file(spec: &SolverSpec, dir: &Path) -> Option<PathBuf> {
+    let lower = spec.robot.to_ascii_lowercase();
+    (lower.ends_with(".toml") || lower.ends_with(".urdf")).then(|| dir.join(&spec.robot))
+}
+
+/// Loads the robot of a spec (paths relative to `dir`) and derives everything, through the
+/// one problem path ([`ProblemSpec::derive`]).
+pub fn derive_spec(
+    graph: &mut Graph,
+    spec: &SolverSpec,
+    dir: &Path,
+) -> Result<Derivation, EmitError> {
+    Ok(spec.problem().relative_to(dir).derive(graph)?.derivation)
+}
