@@ -8,28 +8,9 @@ use syn::DeriveInput;
 
 use crate::attr;
 
-/// The tokens of `#[derive(Solver)]` for one struct.
-pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
-    let a = attr::parse(input)?;
-    let mut graph = kinsym::Graph::new();
-    // Relative spec paths are relative to the crate being compiled.
-    let robot = a.robot.value();
-    // The same test as `Chain::load` (case-insensitive extension).
-    let lower = robot.to_ascii_lowercase();
-    let is_file = lower.ends_with(".toml") || lower.ends_with(".urdf");
-    let robot = if is_file {
-        let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
-        std::path::Path::new(&dir).join(&robot).to_string_lossy().into_owned()
-    } else {
-        robot
-    };
-    // A spec file is read at compile time: `include_bytes!` makes cargo rebuild when it
-    // changes (otherwise an edited spec left a stale solver until another edit).
-    let track = if is_file {
-        quote! { const _: &[u8] = include_bytes!(#robot); }
-    } else {
-        quote! {}
-    };
+/// The problem the attributes state, robot files relative to the crate being compiled; an
+/// unknown task is an error at the `task` attribute.
+fn problem(a: &attr::Attrs) -> syn::Result<kinsym::problem::ProblemSpec> {
     let task = match &a.task {
         Some(t) => Some(kinsym::kinematics::Task::from_name(&t.value()).ok_or_else(|| {
             let names: Vec<&str> = kinsym::kinematics::Task::ALL.iter().map(|t| t.name()).collect();
@@ -40,12 +21,31 @@ pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
         })?),
         None => None,
     };
-    let spec = kinsym::problem::ProblemSpec {
-        robot,
+    // Relative robot files are relative to the crate being compiled.
+    let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
+    Ok(kinsym::problem::ProblemSpec {
+        robot: a.robot.value(),
         base: a.base.as_ref().map(syn::LitStr::value),
         tip: a.tip.as_ref().map(syn::LitStr::value),
         task,
         objective: a.objective.value(),
+    }
+    .relative_to(std::path::Path::new(&manifest_dir)))
+}
+
+/// The tokens of `#[derive(Solver)]` for one struct.
+pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
+    let a = attr::parse(input)?;
+    let mut graph = kinsym::Graph::new();
+    let spec = problem(&a)?;
+    // A robot file is read at compile time: `include_bytes!` makes cargo rebuild when it
+    // changes (otherwise an edited spec left a stale solver until another edit).
+    let track = match spec.robot_file() {
+        Some(file) => {
+            let file = file.to_string_lossy();
+            quote! { const _: &[u8] = include_bytes!(#file); }
+        }
+        None => quote! {},
     };
     // The library says which part of the problem an error is about; it is reported at that
     // attribute (the task's errors at the robot when no task is given).

@@ -113,6 +113,12 @@ impl ProblemSpec {
         self
     }
 
+    /// The robot file the problem names (as [`is_robot_file`] tells), `None` for a preset: the
+    /// file a build reads, and so must track.
+    pub fn robot_file(&self) -> Option<&Path> {
+        is_robot_file(&self.robot).then(|| Path::new(&self.robot))
+    }
+
     /// Loads the robot, selects the task and derives everything for the objective.
     pub fn derive(&self, graph: &mut Graph) -> Result<Loaded, ProblemError> {
         let (chain, default_task) =
@@ -160,5 +166,8 @@ mod tests {
         let file = ProblemSpec::new("robots/arm.TOML", "g").relative_to(dir);
         assert_eq!(file.robot, Path::new("/specs/robots/arm.TOML").to_string_lossy());
         assert_eq!(ProblemSpec::new("planar3r", "g").relative_to(dir).robot, "planar3r");
+        assert_eq!(file.robot_file(), Some(Path::new("/specs/robots/arm.TOML")));
+        assert_eq!(ProblemSpec::new("planar3r", "g").robot_file(), None);
+        assert!(ProblemSpec::new("arm.Urdf", "g").robot_file().is_some());
     }
 }

@@ -41,15 +41,16 @@ fn task_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Task>
     }
 }
 
-impl SolverSpec {
-    /// The problem the spec states (robot, links, task, objective), robot paths as written.
-    pub fn problem(&self) -> ProblemSpec {
+/// The problem a spec states (robot, links, task, objective), robot paths as written: the one
+/// conversion from a spec file to the problem path.
+impl From<&SolverSpec> for ProblemSpec {
+    fn from(spec: &SolverSpec) -> ProblemSpec {
         ProblemSpec {
-            robot: self.robot.clone(),
-            base: self.base.clone(),
-            tip: self.tip.clone(),
-            task: self.task,
-            objective: self.objective.clone(),
+            robot: spec.robot.clone(),
+            base: spec.base.clone(),
+            tip: spec.tip.clone(),
+            task: spec.task,
+            objective: spec.objective.clone(),
         }
     }
 }
@@ -62,8 +63,7 @@ pub fn parse_spec(text: &str) -> Result<SolverSpec, String> {
 /// The robot file a spec names (`.toml` or `.urdf`, any case, as [`crate::kinematics::Chain::load`] tells
 /// them from presets), relative to the spec's directory `dir`; `None` for a preset.
 pub fn robot_file(spec: &SolverSpec, dir: &Path) -> Option<PathBuf> {
-    let lower = spec.robot.to_ascii_lowercase();
-    (lower.ends_with(".toml") || lower.ends_with(".urdf")).then(|| dir.join(&spec.robot))
+    ProblemSpec::from(spec).relative_to(dir).robot_file().map(Path::to_owned)
 }
 
 /// Loads the robot of a spec (paths relative to `dir`) and derives everything, through the
@@ -73,5 +73,5 @@ pub fn derive_spec(
     spec: &SolverSpec,
     dir: &Path,
 ) -> Result<Derivation, EmitError> {
-    Ok(spec.problem().relative_to(dir).derive(graph)?.derivation)
+    Ok(ProblemSpec::from(spec).relative_to(dir).derive(graph)?.derivation)
 }
