@@ -6,15 +6,14 @@
 // The emitted code and this wrapper handle user input without unwrap()/expect(), as in kinsym.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
-/// Includes a generated module from `$OUT_DIR`.
+/// Includes a generated module from `$OUT_DIR`. Nothing is allowed: the emitted code passes
+/// clippy's default lints with warnings denied (`tests/user_crate.rs` checks it outside the
+/// workspace too). Under `clippy::pedantic`, which this workspace does not enable, the modules
+/// would trip `similar_names` (`s12`, `c12`), `too_many_lines` (straight-line kernels),
+/// `doc_markdown`, `missing_errors_doc` and `unnecessary_literal_bound`.
 macro_rules! solver {
     ($(#[$doc:meta])* $name:ident) => {
         $(#[$doc])*
-        #[allow(
-            clippy::all,
-            clippy::pedantic,
-            reason = "generated straight-line arithmetic, checked against the interpreter by kinsym's tests"
-        )]
         pub mod $name {
             include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
         }

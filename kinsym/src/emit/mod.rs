@@ -14,9 +14,11 @@
 //! The emitted code is meant to sit in a user's crate as it is: it builds in the default dev
 //! profile at every size [`check_size`] accepts (values declared in groups, see `rust.rs`), and
 //! passes `cargo clippy -- -D warnings` with clippy's default lints and no `allow` (no `x - x`,
-//! no negated comparison, constants such as π/2 by name). Pedantic lints pass too; of the
-//! nursery, `suboptimal_flops` and `imprecise_flops` ask for `mul_add` and `hypot`, which the
-//! code does not use (other rounding, slow without FMA): the derive macro allows those two.
+//! no negated comparison, constants such as π/2 by name). The derive macro's output passes
+//! pedantic lints too (`tests/user_crate.rs`); an emitted module file does not (`similar_names`,
+//! `too_many_lines`, `doc_markdown`, `missing_errors_doc`, `unnecessary_literal_bound` fire).
+//! Of the nursery, `suboptimal_flops` and `imprecise_flops` ask for `mul_add` and `hypot`, which
+//! the code does not use (other rounding, slow without FMA): the derive macro allows those two.
 //!
 //! The files, one concern each: `kernels.rs` ([`Kernels`], the size limit [`check_size`]),
 //! `choice.rs` (the q̇ candidates weighed), `rust.rs` (a program as statements), `module.rs`
