@@ -242,15 +242,11 @@ impl Laws {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::Chain;
-    use crate::objective::Objective;
+    use crate::solve::testkit::derivation;
 
     #[test]
     fn every_law_builds_and_tracks_the_task() {
-        let mut g = Graph::new();
-        let (chain, task) = Chain::preset(&mut g, "planar3r").unwrap();
-        let model = chain.model(&mut g, task).unwrap();
-        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let (mut g, d) = derivation("planar3r", "sin_sq(2,3)");
         let laws = Laws::new(&g, &d, &[]).unwrap();
         let q = DVector::from_vec(vec![0.3, 0.9, 0.4]);
         let xdot = DVector::from_vec(vec![0.1, -0.2]);
@@ -277,10 +273,7 @@ mod tests {
     /// was 4.7e-11 off (J⁺ẋ by the SVD of J, unequilibrated).
     #[test]
     fn badly_scaled_arms_keep_the_symbolic_laws_accurate() {
-        let mut g = Graph::new();
-        let (chain, task) = Chain::preset(&mut g, "planar:1e6,1,1e-6").unwrap();
-        let model = chain.model(&mut g, task).unwrap();
-        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let (g, d) = derivation("planar:1e6,1,1e-6", "sin_sq(2,3)");
         let laws = Laws::new(&g, &d, &[]).unwrap();
         let expected = crate::evaluation::BADLY_SCALED_QDOT;
         let scale = expected.iter().fold(0.0f64, |s, x| s.max(x.abs()));
@@ -302,10 +295,7 @@ mod tests {
     /// Jacobian's nested differences (outer h = 5e-3) to ~1e-7 (7e-9 seen).
     #[test]
     fn large_joint_angles_give_the_same_velocities() {
-        let mut g = Graph::new();
-        let (chain, task) = Chain::preset(&mut g, "planar3r").unwrap();
-        let model = chain.model(&mut g, task).unwrap();
-        let d = Derivation::new(&mut g, model, Objective::parse("sin_sq(2,3)").unwrap()).unwrap();
+        let (g, d) = derivation("planar3r", "sin_sq(2,3)");
         let laws = Laws::new(&g, &d, &[]).unwrap();
         let xdot = DVector::from_vec(vec![0.1, -0.2]);
         let tolerance = |law: Law| match law {

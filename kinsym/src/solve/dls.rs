@@ -109,21 +109,16 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::{TaskFunction, VectorTask};
-    use nalgebra::{Vector2, Vector3, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{planar3r_task, regular_q, xdot};
+    use crate::solve::TaskFunction;
+    use nalgebra::{Vector2, Vector3};
 
     #[test]
     fn damped_inverse_matches_the_normal_equations() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let lambda = 0.3;
         let law = DampedLeastSquares::new(task.clone(), lambda).unwrap();
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let (q, xdot) = (regular_q(), xdot());
         let j = task.jacobian(&q).unwrap();
         let expected = j.transpose()
             * (j * j.transpose() + nalgebra::Matrix2::identity() * lambda * lambda)
@@ -135,7 +130,7 @@ mod tests {
 
     #[test]
     fn bounded_at_a_singularity() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let singular = Vector3::new(0.2, 0.0, 0.0);
         let xdot = Vector2::new(0.0, 1.0);
         for law in [

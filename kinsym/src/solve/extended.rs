@@ -360,24 +360,13 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::VectorTask;
-    use nalgebra::{Matrix3, Vector2, Vector3, U2, U3};
+    use crate::solve::testkit::{planar3r_jacobian, planar3r_task, sin_sq};
+    use nalgebra::{Matrix3, RowVector3, Vector2, Vector3};
 
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
-
-    fn sin_sq(q: &Vector3<f64>) -> f64 {
-        q[1].sin().powi(2) + q[2].sin().powi(2)
-    }
-
-    /// The closed forms of DESIGN.md for unit links: n_J and G = ∇g·n_J, and ∂G/∂q by
+    /// The closed forms of DESIGN.md for unit links: J, n_J and G = ∇g·n_J, and ∂G/∂q by
     /// differentiating them by hand (checked against the printed Table 4.1 with unit links).
     fn exact_je(q: &Vector3<f64>) -> Matrix3<f64> {
-        let (q1, q2, q3) = (q[0], q[1], q[2]);
-        let (s1, s12, s123) = (q1.sin(), (q1 + q2).sin(), (q1 + q2 + q3).sin());
-        let (c1, c12, c123) = (q1.cos(), (q1 + q2).cos(), (q1 + q2 + q3).cos());
+        let (q2, q3) = (q[1], q[2]);
         // G = sin 2q2 · n2 + sin 2q3 · n3 with n2 = −(sin(q2+q3) + sin q3),
         // n3 = sin q2 + sin(q2+q3).
         let n2 = -((q2 + q3).sin() + q3.sin());
@@ -387,17 +376,12 @@ mod tests {
         let (a, b) = ((2.0 * q2).sin(), (2.0 * q3).sin());
         let g2 = 2.0 * (2.0 * q2).cos() * n2 + a * dn2[0] + b * dn3[0];
         let g3 = a * dn2[1] + 2.0 * (2.0 * q3).cos() * n3 + b * dn3[1];
-        Matrix3::new(
-            -s1 - s12 - s123,
-            -s12 - s123,
-            -s123,
-            c1 + c12 + c123,
-            c12 + c123,
-            c123,
-            0.0,
-            g2,
-            g3,
-        )
+        let j = planar3r_jacobian(q);
+        Matrix3::from_rows(&[
+            j.row(0).into_owned(),
+            j.row(1).into_owned(),
+            RowVector3::new(0.0, g2, g3),
+        ])
     }
 
     #[test]
@@ -406,7 +390,7 @@ mod tests {
         let xdot = Vector2::new(0.1, -0.2);
         let exact = exact_je(&q).try_inverse().unwrap() * Vector3::new(xdot[0], xdot[1], 0.0);
         for (stencil, tol) in [(Stencil::Central, 1e-6), (Stencil::Richardson, 1e-8)] {
-            let law = ExtendedJacobianNumeric::new(VectorTask::new(U3, U2, planar3r), sin_sq)
+            let law = ExtendedJacobianNumeric::new(planar3r_task(), sin_sq)
                 .unwrap()
                 .with_stencil(stencil);
             let qdot = law.qdot(&q, &xdot).unwrap();
@@ -421,7 +405,7 @@ mod tests {
     fn names_the_singularity() {
         // The differences leave ∂G/∂q ≈ 1e-7 off, so J_e is never singular to better than that:
         // a threshold above that floor is what this law can resolve.
-        let law = ExtendedJacobianNumeric::new(VectorTask::new(U3, U2, planar3r), sin_sq)
+        let law = ExtendedJacobianNumeric::new(planar3r_task(), sin_sq)
             .unwrap()
             .with_singular_ratio(1e-5);
         // Wrist at the origin on the branch q2 = q3 = 2π/3: J has full rank, J_e does not.

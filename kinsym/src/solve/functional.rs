@@ -300,13 +300,8 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::VectorTask;
-    use nalgebra::{Vector2, Vector3, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{planar3r_task, regular_q, xdot};
+    use nalgebra::{Vector2, Vector3, U3};
 
     /// See: issue #14, defect 5. A relation declared periodic is differenced at the reduced
     /// angle: ∂h/∂q of h = sin(q1 + q2) at q1 = 1e8 … 1e20 is its value at q1 reduced by hand.
@@ -331,11 +326,10 @@ mod tests {
 
     #[test]
     fn keeps_the_relation_and_tracks_the_task() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let linear = LinearRelation::new(DMatrix::from_row_slice(1, 3, &[0.0, 1.0, 1.0]));
         let closure = FnRelation::new(1, |q: &Vector3<f64>, out: &mut [f64]| out[0] = q[1] + q[2]);
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let (q, xdot) = (regular_q(), xdot());
         let a = FunctionalConstraint::new(task.clone(), linear).unwrap().qdot(&q, &xdot).unwrap();
         let b = FunctionalConstraint::new(task.clone(), closure).unwrap().qdot(&q, &xdot).unwrap();
         assert!((a[1] + a[2]).abs() < 1e-14);
@@ -350,7 +344,7 @@ mod tests {
     fn the_constrained_mechanism_has_its_own_singularities() {
         // With unit links and C = q2 + q3, J_e is singular where sin q2 + sin(q2 − C) = 0,
         // e.g. q2 = C/2 (so q3 = q2).
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let linear = LinearRelation::new(DMatrix::from_row_slice(1, 3, &[0.0, 1.0, 1.0]));
         // J by central differences is ≈ 1e-11 off, so det J_e is only ≈ 1e-11 at the exact
         // singularity: the threshold must sit above that.
@@ -362,6 +356,6 @@ mod tests {
         let err = law.qdot(&q, &Vector2::new(0.1, 0.0)).unwrap_err();
         assert!(matches!(err, SolveError::Algorithmic { .. }), "{err}");
         let wrong = LinearRelation::new(DMatrix::from_row_slice(2, 3, &[0.0; 6]));
-        assert!(FunctionalConstraint::new(VectorTask::new(U3, U2, planar3r), wrong).is_err());
+        assert!(FunctionalConstraint::new(planar3r_task(), wrong).is_err());
     }
 }

@@ -389,21 +389,19 @@ where
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::{Vector2, Vector3, U2, U3};
+pub(crate) mod testkit;
 
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+#[cfg(test)]
+mod tests {
+    use super::testkit::{planar3r, planar3r_task, regular_q, sin_sq, xdot};
+    use super::*;
+    use nalgebra::{Vector3, U2, U3};
 
     #[test]
     fn dynamic_adapts_a_static_solver() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let law = PseudoInverse::new(task.clone());
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let (q, xdot) = (regular_q(), xdot());
         let expected = law.qdot(&q, &xdot).unwrap();
         let dynamic = Dynamic::new(law.clone(), U3, U2).unwrap();
         let v = dynamic
@@ -424,8 +422,7 @@ mod tests {
         assert!(Dynamic::new(dyn_law, Dyn(3), Dyn(3)).is_err());
         let _ = law;
         // A law with constraint rows keeps them through the adaptor.
-        let g = |q: &Vector3<f64>| q[1].sin().powi(2) + q[2].sin().powi(2);
-        let ej = ExtendedJacobianNumeric::new(task, g).unwrap();
+        let ej = ExtendedJacobianNumeric::new(task, sin_sq).unwrap();
         let direct = ej.regularity(&q).unwrap();
         let dynamic = Dynamic::new(ej, U3, U2).unwrap();
         let c = dynamic.constrained().unwrap();

@@ -83,31 +83,23 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::VectorTask;
-    use nalgebra::{Vector2, Vector3, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{planar3r_task, regular_q, sin_sq, sin_sq_gradient, xdot};
 
     #[test]
     fn the_self_motion_is_the_projected_gradient() {
-        let task = VectorTask::new(U3, U2, planar3r);
-        let g = |q: &Vector3<f64>| q[1].sin().powi(2) + q[2].sin().powi(2);
+        let task = planar3r_task();
         let k = 0.7;
-        let law = NullSpaceGradient::new(task.clone(), g, k).unwrap();
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let law = NullSpaceGradient::new(task.clone(), sin_sq, k).unwrap();
+        let (q, xdot) = (regular_q(), xdot());
         let qdot = law.qdot(&q, &xdot).unwrap();
         // Independently: J⁺ = Jᵀ(JJᵀ)⁻¹, P = I − J⁺J, exact ∇g.
         let j = task.jacobian(&q).unwrap();
         let jp = j.transpose() * (j * j.transpose()).try_inverse().unwrap();
-        let grad = Vector3::new(0.0, (2.0 * q[1]).sin(), (2.0 * q[2]).sin());
+        let grad = sin_sq_gradient(&q);
         let expected = jp * xdot + (nalgebra::Matrix3::identity() - jp * j) * grad * k;
         assert!((qdot - expected).norm() < 1e-9);
         // The task is still tracked.
         assert!((j * qdot - xdot).norm() < 1e-9);
-        assert!(NullSpaceGradient::new(task, g, f64::NAN).is_err());
+        assert!(NullSpaceGradient::new(task, sin_sq, f64::NAN).is_err());
     }
 }

@@ -203,20 +203,14 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::VectorTask;
-    use nalgebra::{Vector2, Vector3, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{planar3r_task, regular_q, xdot};
+    use nalgebra::{Vector2, Vector3};
 
     #[test]
     fn pseudo_inverse_is_jt_jjt_inverse() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let law = PseudoInverse::new(task.clone());
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let (q, xdot) = (regular_q(), xdot());
         let qdot = law.qdot(&q, &xdot).unwrap();
         // Independently: Jᵀ(JJᵀ)⁻¹ẋ with nalgebra's inverse.
         let j = task.jacobian(&q).unwrap();
@@ -226,7 +220,7 @@ mod tests {
 
     #[test]
     fn singular_and_bad_inputs_are_errors() {
-        let law = PseudoInverse::new(VectorTask::new(U3, U2, planar3r));
+        let law = PseudoInverse::new(planar3r_task());
         // Stretched out: q2 = q3 = 0 is a kinematic singularity.
         let err = law.qdot(&Vector3::new(0.2, 0.0, 0.0), &Vector2::new(0.1, 0.0)).unwrap_err();
         assert!(matches!(err, SolveError::Kinematic { sigma_min } if sigma_min < 1e-9));

@@ -389,16 +389,12 @@ impl Model for SymbolicModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::Chain;
-    use crate::objective::Objective;
+    use crate::solve::testkit::derivation;
     use crate::solve::{ExtendedJacobianNumeric, Stencil};
     use nalgebra::{Vector2, Vector3};
 
     fn model(robot: &str, objective: &str) -> SymbolicModel {
-        let mut g = Graph::new();
-        let (chain, task) = Chain::preset(&mut g, robot).unwrap();
-        let m = chain.model(&mut g, task).unwrap();
-        let d = Derivation::new(&mut g, m, Objective::parse(objective).unwrap()).unwrap();
+        let (g, d) = derivation(robot, objective);
         SymbolicModel::new(&g, &d, &[]).unwrap()
     }
 
@@ -446,16 +442,11 @@ mod tests {
     #[test]
     fn both_forms_agree_with_the_numeric_baseline() {
         for (robot, objective) in [("planar3r", "sin_sq(2,3)"), ("wrist4", "manipulability2")] {
-            let sm = model(robot, objective);
+            let (graph, d) = derivation(robot, objective);
+            let sm = SymbolicModel::new(&graph, &d, &[]).unwrap();
             let ej = ExtendedJacobian::new(&sm);
             let gi = GeneralizedInverse::new(&sm);
-            let g_tape = {
-                let mut g = Graph::new();
-                let (chain, task) = Chain::preset(&mut g, robot).unwrap();
-                let m = chain.model(&mut g, task).unwrap();
-                let d = Derivation::new(&mut g, m, Objective::parse(objective).unwrap()).unwrap();
-                crate::solve::TapeFunction::new(&g, &d.model.joints, &[d.g], &[]).unwrap()
-            };
+            let g_tape = TapeFunction::new(&graph, &d.model.joints, &[d.g], &[]).unwrap();
             let g = move |q: &DVector<f64>| g_tape.eval(q.as_slice()).map_or(f64::NAN, |v| v[0]);
             let numeric = ExtendedJacobianNumeric::new(sm.kinematics().clone(), g)
                 .unwrap()

@@ -527,30 +527,17 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Rotation3, Vector2, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{
+        planar3r, planar3r_jacobian, planar3r_task, regular_q, sin_sq, sin_sq_gradient,
+    };
+    use nalgebra::{Rotation3, U2, U3};
 
     #[test]
     fn vector_jacobian_matches_the_closed_form() {
-        let task = VectorTask::new(U3, U2, planar3r);
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let j = task.jacobian(&q).unwrap();
-        let (s1, s12, s123) = (q[0].sin(), (q[0] + q[1]).sin(), q.sum().sin());
-        let (c1, c12, c123) = (q[0].cos(), (q[0] + q[1]).cos(), q.sum().cos());
-        let exact = nalgebra::Matrix2x3::new(
-            -s1 - s12 - s123,
-            -s12 - s123,
-            -s123,
-            c1 + c12 + c123,
-            c12 + c123,
-            c123,
-        );
+        let q = regular_q();
+        let j = planar3r_task().jacobian(&q).unwrap();
         // Central differences with h ≈ 6e-6: truncation and rounding both ≈ 1e-11.
-        assert!((j - exact).abs().max() < 1e-9);
+        assert!((j - planar3r_jacobian(&q)).abs().max() < 1e-9);
     }
 
     /// See: issue #14, defect 5. A closure declared periodic in its joints is differenced at
@@ -559,7 +546,7 @@ mod tests {
     /// to |q1| and J is meaningless there.
     #[test]
     fn periodic_joints_are_differenced_at_the_reduced_angle() {
-        let task = VectorTask::new(U3, U2, planar3r).with_periodic_joints(&[true; 3]);
+        let task = planar3r_task().with_periodic_joints(&[true; 3]);
         assert!(task.periodic(0) && !task.periodic(3));
         let plain = VectorTask::new(U3, U2, planar3r);
         for (q1, reduced) in crate::angle::REDUCED_BY_HAND {
@@ -616,17 +603,11 @@ mod tests {
 
     #[test]
     fn objective_gradients() {
-        let g = |q: &Vector3<f64>| q[1].sin().powi(2) + q[2].sin().powi(2);
         let q = Vector3::new(0.1, 0.5, -1.2);
-        let grad = ObjectiveFunction::gradient(&g, &q);
-        let exact = Vector3::new(0.0, (2.0 * q[1]).sin(), (2.0 * q[2]).sin());
+        let grad = ObjectiveFunction::gradient(&sin_sq, &q);
+        let exact = sin_sq_gradient(&q);
         assert!((grad - exact).norm() < 1e-9);
-        let with = WithGradient {
-            value: g,
-            gradient: |q: &Vector3<f64>| -> Vector3<f64> {
-                Vector3::new(0.0, (2.0 * q[1]).sin(), (2.0 * q[2]).sin())
-            },
-        };
+        let with = WithGradient { value: sin_sq, gradient: sin_sq_gradient };
         assert_eq!(with.gradient(&q), exact);
     }
 
