@@ -5,15 +5,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::SolveError;
-
-fn check_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), SolveError> {
-    if m.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(SolveError::NonFinite(what))
-    }
-}
+use super::law::{classify, finite_qdot};
+use super::linalg::is_singular;
+use super::{check_finite, SolveError};
 
 /// Relative size below which a pivot counts as zero: a few hundred ulps of the matrix scale.
 const SINGULAR_RELATIVE: f64 = 1e-13;
@@ -30,29 +24,21 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
         )));
     }
     check_finite(je, "J_e")?;
-    if !xdot.iter().all(|x| x.is_finite()) {
-        return Err(SolveError::NonFinite("ẋ"));
-    }
+    check_finite(xdot, "ẋ")?;
     let mut rhs = DVector::zeros(n);
     rhs.rows_mut(0, xdot.len()).copy_from_slice(xdot);
     let lu = je.clone().full_piv_lu();
     let det = lu.determinant();
     // Kinematic when J (the first m rows) has lost rank, algorithmic otherwise (Prop. 4.2):
     // the classification every other law uses.
-    let singular =
-        || super::extended::classify(&je.rows(0, xdot.len()).into_owned(), det, SINGULAR_RELATIVE);
+    let singular = || classify(&je.rows(0, xdot.len()).into_owned(), det, SINGULAR_RELATIVE);
     // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
     // their own units and scales, and a well-conditioned J_e with rows of very different
     // sizes is not singular.
-    if super::linalg::is_singular(det, je, SINGULAR_RELATIVE) {
+    if is_singular(det, je, SINGULAR_RELATIVE) {
         return Err(singular());
     }
-    let qdot = lu.solve(&rhs).ok_or_else(singular)?;
-    if qdot.iter().all(|x| x.is_finite()) {
-        Ok(qdot)
-    } else {
-        Err(SolveError::NonFiniteResult("q̇"))
-    }
+    finite_qdot(lu.solve(&rhs).ok_or_else(singular)?)
 }
 
 /// J scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J
@@ -189,9 +175,7 @@ pub fn generalized_inverse_qdot(
     }
     check_finite(z, "Z")?;
     check_finite(dg, "∂G/∂q")?;
-    if !xdot.iter().all(|x| x.is_finite()) {
-        return Err(SolveError::NonFinite("ẋ"));
-    }
+    check_finite(xdot, "ẋ")?;
     scaled_full_rank(j)?;
     let dgz = dg * z; // r×r; for r = 1 this is ∂G·n_J, the denominator of (5.3)
     let det = dgz.determinant();
@@ -219,12 +203,7 @@ pub fn generalized_inverse_qdot(
         return Err(singular());
     }
     let x = DVector::from_column_slice(xdot);
-    let qdot = generalized_inverse_solve(j, z, dg, &x, &DVector::zeros(dg.nrows()), singular)?;
-    if qdot.iter().all(|x| x.is_finite()) {
-        Ok(qdot)
-    } else {
-        Err(SolveError::NonFiniteResult("q̇"))
-    }
+    finite_qdot(generalized_inverse_solve(j, z, dg, &x, &DVector::zeros(dg.nrows()), singular)?)
 }
 
 #[cfg(test)]

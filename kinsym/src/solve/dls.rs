@@ -4,10 +4,11 @@
 //! (Nakamura and Hanafusa 1986; Chiaverini's form) damps only near a singularity:
 //! λ² = λ_max²·(1 − (σ_min/ε)²) when σ_min < ε, and 0 (the pseudoinverse) otherwise.
 
-use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
+use nalgebra::{DefaultAllocator, DimMin, DimMinimum, DimSub, OVector, U1};
 
+use super::law::{finite_qdot, task_law_accessors};
 use super::linalg::SvdAlloc;
-use super::pinv::{apply, finite_qdot, SvdAt};
+use super::pinv::{apply, SvdAt};
 use super::{SolveError, SolverAlloc, TaskFunction, VelocitySolver, DEFAULT_SINGULAR_RATIO};
 
 /// How much damping to apply.
@@ -79,17 +80,7 @@ where
     DimMinimum<T::Task, T::Dof>: DimSub<U1>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task> + SvdAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "dls"
-    }
-
-    fn dof(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.task.dims().1.value()
-    }
+    task_law_accessors!("dls");
 
     fn qdot(
         &self,

@@ -16,12 +16,10 @@
 //! gradient, so the motion leaves G = 0 slowly and a closed path closes only to about that
 //! accuracy; the derivation-backed [`super::ExtendedJacobian`] has no such floor.
 
-use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
+use nalgebra::{DMatrix, DVector, DefaultAllocator, OMatrix, OVector};
 
-use super::linalg::{
-    det_in_place, hadamard_ratio, is_singular, lu_solve_in_place, null_basis, singular_range,
-};
-use super::pinv::{check_inputs, finite_qdot};
+use super::law::{regularity_of, solve_extended, task_law_accessors, with_zero_rows, Shape};
+use super::linalg::{det_in_place, null_basis};
 use super::task::{fd_center, fd_step};
 use super::{
     check_finite, check_len, to_dim, ConstrainedSolver, Linearization, Model, ObjectiveFunction,
@@ -81,12 +79,10 @@ where
 {
     /// The law for a task and objective; fails without redundancy (n ≤ m).
     pub fn new(task: T, objective: G) -> Result<Self, SolveError> {
-        let (n, m) = task.dims();
-        if n.value() <= m.value() {
+        let Shape { n, m } = Shape::of(&task);
+        if n <= m {
             return Err(SolveError::Dimension(format!(
-                "no redundancy: {} joints and {} task coordinates",
-                n.value(),
-                m.value()
+                "no redundancy: {n} joints and {m} task coordinates"
             )));
         }
         Ok(ExtendedJacobianNumeric {
@@ -103,7 +99,7 @@ where
     /// same constraint G. Ignored unless it names m distinct columns.
     #[must_use]
     pub fn with_basis_columns(mut self, columns: &[usize]) -> Self {
-        let (n, m) = (self.n(), self.m());
+        let Shape { n, m } = self.shape();
         let mut distinct = columns.to_vec();
         distinct.sort_unstable();
         distinct.dedup();
@@ -132,12 +128,8 @@ where
         &self.task
     }
 
-    fn n(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn m(&self) -> usize {
-        self.task.dims().1.value()
+    fn shape(&self) -> Shape {
+        Shape::of(&self.task)
     }
 
     /// J and G at q (G in the first r entries of an n-vector).
@@ -148,7 +140,7 @@ where
         let z = null_basis(&j, self.basis.as_deref());
         let mut g = grad.clone();
         g.fill(0.0);
-        for k in 0..self.n() - self.m() {
+        for k in 0..self.shape().r() {
             g[k] = z.column(k).dot(&grad); // G = Zᵀ∇g, §4
         }
         Ok((j, g))
@@ -156,7 +148,7 @@ where
 
     /// J_e = [J; ∂G/∂q] and G at q.
     fn extended(&self, q: &OVector<f64, T::Dof>) -> Result<Extended<T>, SolveError> {
-        let (n, m) = (self.n(), self.m());
+        let Shape { n, m } = self.shape();
         let (n_dim, _) = self.task.dims();
         let (j, g) = self.constraint(q)?;
         let mut je = OMatrix::<f64, T::Dof, T::Dof>::zeros_generic(n_dim, n_dim);
@@ -204,40 +196,10 @@ where
         xdot: &OVector<f64, T::Task>,
         rows: &[f64],
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        let (n, m) = (self.n(), self.m());
-        check_inputs(q, xdot, n, m)?;
-        check_len("the constraint right-hand side", rows.len(), n - m)?;
-        let (mut je, mut rhs) = self.extended(q)?;
-        for i in 0..m {
-            rhs[i] = xdot[i];
-        }
-        for (k, &b) in rows.iter().enumerate() {
-            rhs[m + k] = b;
-        }
-        let je_copy = je.clone();
-        let det = lu_solve_in_place(&mut je, &mut rhs);
-        if is_singular(det, &je_copy, self.ratio) {
-            return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
-        }
-        finite_qdot(rhs)
-    }
-}
-
-/// The error for a singular J_e: kinematic when J itself is rank deficient (Prop. 4.2's
-/// "J has full rank" fails), algorithmic otherwise.
-pub(crate) fn classify<R: nalgebra::Dim, C: nalgebra::Dim>(
-    j: &OMatrix<f64, R, C>,
-    det: f64,
-    ratio: f64,
-) -> SolveError
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<R, C>,
-{
-    let (sigma_min, sigma_max) = singular_range(j);
-    if sigma_max == 0.0 || sigma_min <= ratio.sqrt() * sigma_max {
-        SolveError::Kinematic { sigma_min }
-    } else {
-        SolveError::Algorithmic { det }
+        let shape = self.shape();
+        shape.check_inputs(q, xdot)?;
+        shape.check_rows(rows)?;
+        solve_extended(self.extended(q)?.0, xdot, rows, self.ratio)
     }
 }
 
@@ -247,30 +209,14 @@ where
     G: ObjectiveFunction<T::Dof>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "extended_jacobian_numeric"
-    }
-
-    fn dof(&self) -> usize {
-        self.n()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.m()
-    }
+    task_law_accessors!("extended_jacobian_numeric");
 
     fn qdot(
         &self,
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        let zeros = [0.0; 8];
-        let r = self.n() - self.m();
-        if r <= zeros.len() {
-            self.solve(q, xdot, &zeros[..r])
-        } else {
-            self.solve(q, xdot, &vec![0.0; r])
-        }
+        with_zero_rows(self.shape().r(), |rows| self.solve(q, xdot, rows))
     }
 
     fn constrained(&self) -> Option<&dyn ConstrainedSolver<T::Dof, T::Task>> {
@@ -285,11 +231,11 @@ where
     DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
 {
     fn rows(&self) -> usize {
-        self.n() - self.m()
+        self.shape().r()
     }
 
     fn residual(&self, q: &OVector<f64, T::Dof>) -> Result<Vec<f64>, SolveError> {
-        check_len("q", q.len(), self.n())?;
+        check_len("q", q.len(), self.shape().n)?;
         let (_, g) = self.constraint(q)?;
         Ok(g.as_slice()[..self.rows()].to_vec())
     }
@@ -308,11 +254,8 @@ where
     }
 
     fn regularity(&self, q: &OVector<f64, T::Dof>) -> Result<Regularity, SolveError> {
-        check_len("q", q.len(), self.n())?;
-        check_finite(q, "q")?;
-        let (je, _) = self.extended(q)?;
-        let det = det_in_place(&mut je.clone());
-        Ok(Regularity { det, ratio: hadamard_ratio(det, &je) })
+        self.shape().check_q(q.as_slice())?;
+        Ok(regularity_of(&self.extended(q)?.0))
     }
 }
 
@@ -323,11 +266,11 @@ where
     DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
 {
     fn dof(&self) -> usize {
-        self.n()
+        self.shape().n
     }
 
     fn task_dim(&self) -> usize {
-        self.m()
+        self.shape().m
     }
 
     fn kind(&self) -> TaskKind {
@@ -343,7 +286,7 @@ where
     fn linearize(&self, q: &DVector<f64>) -> Result<Linearization, SolveError> {
         let q = to_dim(q.as_slice(), self.task.dims().0, "q")?;
         check_finite(&q, "q")?;
-        let (n, m) = (self.n(), self.m());
+        let Shape { n, m } = self.shape();
         let (je, g) = self.extended(&q)?;
         let mut copy = je.clone();
         let det_je = det_in_place(&mut copy);

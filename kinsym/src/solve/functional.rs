@@ -9,9 +9,7 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector};
 
-use super::extended::classify;
-use super::linalg::{det_in_place, hadamard_ratio, is_singular, lu_solve_in_place};
-use super::pinv::{check_inputs, finite_qdot};
+use super::law::{regularity_of, solve_extended, task_law_accessors, with_zero_rows, Shape};
 use super::task::{fd_center, fd_step, FD_STEP};
 use super::{
     check_finite, check_len, ConstrainedSolver, Regularity, SolveError, SolverAlloc, TaskFunction,
@@ -149,8 +147,7 @@ where
 {
     /// The law for a task and r = n − m relations (fails on another count).
     pub fn new(task: T, relation: H) -> Result<Self, SolveError> {
-        let (n, m) = task.dims();
-        let r = n.value().saturating_sub(m.value());
+        let r = Shape::of(&task).r();
         if r == 0 || relation.rows() != r {
             return Err(SolveError::Dimension(format!(
                 "a functional constraint needs r = n − m = {r} ≥ 1 relations, got {}",
@@ -179,8 +176,8 @@ where
         &self,
         q: &OVector<f64, T::Dof>,
     ) -> Result<OMatrix<f64, T::Dof, T::Dof>, SolveError> {
-        let (n_dim, m_dim) = self.task.dims();
-        let (n, m) = (n_dim.value(), m_dim.value());
+        let (n_dim, _) = self.task.dims();
+        let Shape { n, m } = Shape::of(&self.task);
         let j = self.task.jacobian(q)?;
         let mut dh = DMatrix::zeros(n - m, n);
         self.relation.gradient(q, &mut dh);
@@ -197,29 +194,17 @@ where
         Ok(je)
     }
 
+    /// Solves [J; ∂h/∂q] q̇ = [ẋ; rows], classifying a singular matrix.
     fn solve(
         &self,
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
         rows: &[f64],
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        let (n, m) = (self.task.dims().0.value(), self.task.dims().1.value());
-        check_inputs(q, xdot, n, m)?;
-        check_len("the constraint right-hand side", rows.len(), n - m)?;
-        let mut je = self.extended(q)?;
-        let je_copy = je.clone();
-        let mut rhs = q.clone();
-        for i in 0..m {
-            rhs[i] = xdot[i];
-        }
-        for (k, &b) in rows.iter().enumerate() {
-            rhs[m + k] = b;
-        }
-        let det = lu_solve_in_place(&mut je, &mut rhs);
-        if is_singular(det, &je_copy, self.ratio) {
-            return Err(classify(&je_copy.rows(0, m).into_owned(), det, self.ratio));
-        }
-        finite_qdot(rhs)
+        let shape = Shape::of(&self.task);
+        shape.check_inputs(q, xdot)?;
+        shape.check_rows(rows)?;
+        solve_extended(self.extended(q)?, xdot, rows, self.ratio)
     }
 }
 
@@ -229,24 +214,14 @@ where
     H: Relation<T::Dof>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "functional"
-    }
-
-    fn dof(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.task.dims().1.value()
-    }
+    task_law_accessors!("functional");
 
     fn qdot(
         &self,
         q: &OVector<f64, T::Dof>,
         xdot: &OVector<f64, T::Task>,
     ) -> Result<OVector<f64, T::Dof>, SolveError> {
-        self.solve(q, xdot, &vec![0.0; self.relation.rows()])
+        with_zero_rows(self.relation.rows(), |rows| self.solve(q, xdot, rows))
     }
 
     fn constrained(&self) -> Option<&dyn ConstrainedSolver<T::Dof, T::Task>> {
@@ -268,11 +243,8 @@ where
         check_len("q", q.len(), self.dof())?;
         let mut out = vec![0.0; self.relation.rows()];
         self.relation.eval(q, &mut out);
-        if out.iter().all(|v| v.is_finite()) {
-            Ok(out)
-        } else {
-            Err(SolveError::NonFinite("h(q)"))
-        }
+        check_finite(&out, "h(q)")?;
+        Ok(out)
     }
 
     fn target(&self) -> Option<Vec<f64>> {
@@ -289,11 +261,8 @@ where
     }
 
     fn regularity(&self, q: &OVector<f64, T::Dof>) -> Result<Regularity, SolveError> {
-        check_len("q", q.len(), self.dof())?;
-        check_finite(q, "q")?;
-        let je = self.extended(q)?;
-        let det = det_in_place(&mut je.clone());
-        Ok(Regularity { det, ratio: hadamard_ratio(det, &je) })
+        Shape::of(&self.task).check_q(q.as_slice())?;
+        Ok(regularity_of(&self.extended(q)?))
     }
 }
 

@@ -32,6 +32,7 @@ mod dense;
 mod dls;
 mod extended;
 mod functional;
+mod law;
 mod linalg;
 mod model;
 mod nullspace;
@@ -43,7 +44,7 @@ mod tape;
 mod task;
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, OVector, U1};
 
 #[cfg(feature = "symbolic")]
 pub use catalog::{BoxedLaw, Law, LawSettings, Laws};
@@ -239,15 +240,12 @@ pub struct Regularity {
     pub ratio: f64,
 }
 
-/// Checks that every entry is finite.
-pub(crate) fn check_finite<R: Dim, C: Dim>(
-    m: &OMatrix<f64, R, C>,
+/// Checks that every entry (of a matrix, a vector or a slice) is finite.
+pub(crate) fn check_finite<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
     what: &'static str,
-) -> Result<(), SolveError>
-where
-    DefaultAllocator: Allocator<R, C>,
-{
-    if m.iter().all(|x| x.is_finite()) {
+) -> Result<(), SolveError> {
+    if values.into_iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
         Err(SolveError::NonFinite(what))

@@ -2,10 +2,11 @@
 //! (k > 0) or descends it (k < 0) while the task is tracked; it optimises g only locally and
 //! with a lag proportional to the speed, and it is not repeatable (§3).
 
-use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
+use nalgebra::{DefaultAllocator, DimMin, DimMinimum, DimSub, OVector, U1};
 
+use super::law::{finite_qdot, task_law_accessors};
 use super::linalg::SvdAlloc;
-use super::pinv::{apply, finite_qdot, project_null, SvdAt};
+use super::pinv::{apply, project_null, SvdAt};
 use super::{
     check_finite, ObjectiveFunction, SolveError, SolverAlloc, TaskFunction, VelocitySolver,
     DEFAULT_SINGULAR_RATIO,
@@ -55,17 +56,7 @@ where
     DimMinimum<T::Task, T::Dof>: DimSub<U1>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task> + SvdAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "null_space"
-    }
-
-    fn dof(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.task.dims().1.value()
-    }
+    task_law_accessors!("null_space");
 
     fn qdot(
         &self,

@@ -4,10 +4,10 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OMatrix, OVector, SVD, U1};
 
+use super::law::{finite_qdot, task_law_accessors, Shape};
 use super::linalg::SvdAlloc;
 use super::{
-    check_finite, check_len, SolveError, SolverAlloc, TaskFunction, VelocitySolver,
-    DEFAULT_SINGULAR_RATIO,
+    check_finite, SolveError, SolverAlloc, TaskFunction, VelocitySolver, DEFAULT_SINGULAR_RATIO,
 };
 
 /// The SVD of J, with U and Vᵀ.
@@ -97,8 +97,7 @@ where
     where
         T: TaskFunction<Dof = N, Task = M>,
     {
-        let (n, m) = task.dims();
-        check_inputs(q, xdot, n.value(), m.value())?;
+        Shape::of(task).check_inputs(q, xdot)?;
         let svd = svd_of(task.jacobian(q)?)?;
         let (sigma_min, sigma_max) = sigma_range(&svd);
         Ok(SvdAt { svd, sigma_min, sigma_max })
@@ -111,35 +110,6 @@ where
         }
         Ok(self)
     }
-}
-
-/// The law's result, or [`SolveError::NonFiniteResult`] when an entry overflowed (huge inputs
-/// or gains can overflow even where J is regular): a law never returns a non-finite q̇.
-pub(crate) fn finite_qdot<N: Dim>(qdot: OVector<f64, N>) -> Result<OVector<f64, N>, SolveError>
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
-{
-    if qdot.iter().all(|v| v.is_finite()) {
-        Ok(qdot)
-    } else {
-        Err(SolveError::NonFiniteResult("q̇"))
-    }
-}
-
-/// Checks q and ẋ against the task's dimensions and for finiteness.
-pub(crate) fn check_inputs<N: Dim, M: Dim>(
-    q: &OVector<f64, N>,
-    xdot: &OVector<f64, M>,
-    n: usize,
-    m: usize,
-) -> Result<(), SolveError>
-where
-    DefaultAllocator: SolverAlloc<N, M>,
-{
-    check_len("q", q.len(), n)?;
-    check_len("ẋ", xdot.len(), m)?;
-    check_finite(q, "q")?;
-    check_finite(xdot, "ẋ")
 }
 
 /// (3.2): q̇ = J⁺ẋ, the minimum-norm joint velocity. Not repeatable: a closed task path does
@@ -178,17 +148,7 @@ where
     DimMinimum<T::Task, T::Dof>: DimSub<U1>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task> + SvdAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "pseudoinverse"
-    }
-
-    fn dof(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.task.dims().1.value()
-    }
+    task_law_accessors!("pseudoinverse");
 
     fn qdot(
         &self,

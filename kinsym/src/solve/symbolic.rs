@@ -14,11 +14,11 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector, U1};
 
 use super::dense::generalized_inverse_solve;
-use super::extended::classify;
+use super::law::{classify, finite_qdot, with_zero_rows, Shape};
 use super::linalg::{hadamard_ratio, is_singular, lu_solve_in_place};
 use super::{
-    check_finite, check_len, ConstrainedSolver, Linearization, Model, Regularity, SolveError,
-    SolverAlloc, TapeFunction, TapeKinematics, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
+    check_finite, ConstrainedSolver, Linearization, Model, Regularity, SolveError, SolverAlloc,
+    TapeFunction, TapeKinematics, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
     DEFAULT_SINGULAR_RATIO,
 };
 use crate::derivation::Derivation;
@@ -29,9 +29,7 @@ use crate::expr::{ExprId, Graph};
 #[derive(Clone, Debug)]
 struct Compiled {
     tape: TapeFunction,
-    n: usize,
-    m: usize,
-    r: usize,
+    shape: Shape,
 }
 
 /// The quantities at one configuration.
@@ -53,27 +51,15 @@ impl Compiled {
         outputs.push(d.extension.det);
         Ok(Compiled {
             tape: TapeFunction::new(graph, &d.model.joints, &outputs, params)?,
-            n: d.model.dof(),
-            m: d.model.task_dim(),
-            r: d.redundancy(),
+            shape: Shape { n: d.model.dof(), m: d.model.task_dim() },
         })
-    }
-
-    fn dof(&self) -> usize {
-        self.n
-    }
-
-    fn task_dim(&self) -> usize {
-        self.m
     }
 
     /// The values at q (checked finite).
     fn at(&self, q: &[f64]) -> Result<Values, SolveError> {
-        check_len("q", q.len(), self.n)?;
-        if !q.iter().all(|v| v.is_finite()) {
-            return Err(SolveError::NonFinite("q"));
-        }
-        let (n, m, r) = (self.n, self.m, self.r);
+        self.shape.check_q(q)?;
+        let Shape { n, m } = self.shape;
+        let r = self.shape.r();
         let v = self.tape.eval(q)?;
         let (j, rest) = v.split_at(m * n);
         let (z, rest) = rest.split_at(n * r);
@@ -96,20 +82,28 @@ impl Compiled {
         check_finite(&values.null_space, "Z")?;
         Ok(values)
     }
-}
 
-/// Evaluates at q with ẋ, checking sizes and finiteness.
-fn evaluate(compiled: &Compiled, q: &[f64], xdot: &[f64]) -> Result<Values, SolveError> {
-    check_len("ẋ", xdot.len(), compiled.task_dim())?;
-    if !xdot.iter().all(|v| v.is_finite()) {
-        return Err(SolveError::NonFinite("ẋ"));
+    /// The values at q where the laws solve for ẋ and the constraint right-hand side `rows`:
+    /// ẋ, q and `rows` checked in that order, then J_e's regularity (`linalg::is_singular`),
+    /// a singular one classified and reported with the symbolic det J_e.
+    fn regular_at(
+        &self,
+        q: &[f64],
+        xdot: &[f64],
+        rows: &[f64],
+        ratio: f64,
+    ) -> Result<Values, SolveError> {
+        self.shape.check_xdot(xdot)?;
+        let e = self.at(q)?;
+        self.shape.check_rows(rows)?;
+        if is_singular(e.det_je, &e.extended_jacobian, ratio) {
+            return Err(match classify(&e.jacobian, e.det_je, ratio) {
+                SolveError::Algorithmic { .. } => SolveError::Algorithmic { det: e.det_je },
+                kinematic => kinematic,
+            });
+        }
+        Ok(e)
     }
-    compiled.at(q)
-}
-
-/// Evaluates at q.
-fn evaluate_at(compiled: &Compiled, q: &[f64]) -> Result<Values, SolveError> {
-    compiled.at(q)
 }
 
 fn to_output<N: Dim>(like: &OVector<f64, N>, v: &DVector<f64>) -> OVector<f64, N>
@@ -117,23 +111,6 @@ where
     DefaultAllocator: nalgebra::allocator::Allocator<N>,
 {
     OVector::<f64, N>::from_iterator_generic(like.shape_generic().0, U1, v.iter().copied())
-}
-
-/// det J_e (symbolic) and its Hadamard ratio.
-fn regularity(e: &Values) -> Result<Regularity, SolveError> {
-    check_finite(&e.extended_jacobian, "J_e")?;
-    Ok(Regularity { det: e.det_je, ratio: hadamard_ratio(e.det_je, &e.extended_jacobian) })
-}
-
-/// Checks J_e's regularity ([`super::linalg::is_singular`]) and classifies a singular one.
-fn check_regular(e: &Values, ratio: f64) -> Result<(), SolveError> {
-    if is_singular(e.det_je, &e.extended_jacobian, ratio) {
-        return Err(match classify(&e.jacobian, e.det_je, ratio) {
-            SolveError::Algorithmic { .. } => SolveError::Algorithmic { det: e.det_je },
-            kinematic => kinematic,
-        });
-    }
-    Ok(())
 }
 
 /// (4.3): q̇ = J_e⁻¹[ẋ; 0] on the symbolic J_e.
@@ -144,18 +121,6 @@ pub struct ExtendedJacobian {
 }
 
 impl ExtendedJacobian {
-    /// The law on a compiled derivation (sharing its tape).
-    pub fn new(model: &SymbolicModel) -> Self {
-        ExtendedJacobian { evaluator: model.compiled.clone(), ratio: DEFAULT_SINGULAR_RATIO }
-    }
-
-    /// Sets the threshold on the Hadamard ratio of J_e below which it counts as singular.
-    #[must_use]
-    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
-        self.ratio = ratio;
-        self
-    }
-
     fn solve<N: Dim, M: Dim>(
         &self,
         q: &OVector<f64, N>,
@@ -165,27 +130,37 @@ impl ExtendedJacobian {
     where
         DefaultAllocator: SolverAlloc<N, M>,
     {
-        let e = evaluate(&self.evaluator, q.as_slice(), xdot.as_slice())?;
-        let (n, m) = (self.evaluator.dof(), self.evaluator.task_dim());
-        check_len("the constraint right-hand side", rows.len(), n - m)?;
-        check_finite(&e.extended_jacobian, "J_e")?;
-        check_regular(&e, self.ratio)?;
+        let e = self.evaluator.regular_at(q.as_slice(), xdot.as_slice(), rows, self.ratio)?;
+        let n = self.evaluator.shape.n;
         let mut rhs = DVector::from_iterator(n, xdot.iter().chain(rows).copied());
         let mut je = e.extended_jacobian.clone();
         let det = lu_solve_in_place(&mut je, &mut rhs);
         if det == 0.0 {
             return Err(SolveError::Algorithmic { det: e.det_je });
         }
-        if !rhs.iter().all(|v| v.is_finite()) {
-            return Err(SolveError::NonFiniteResult("q̇"));
-        }
-        Ok(to_output(q, &rhs))
+        Ok(to_output(q, &finite_qdot(rhs)?))
     }
 }
 
-/// The trait impls shared by the two symbolic laws, which differ only in their `solve`.
+/// What the two symbolic laws share: construction on a model, the singularity threshold and
+/// the trait impls; they differ only in their `solve`.
 macro_rules! symbolic_law {
     ($law:ident, $name:literal) => {
+        impl $law {
+            /// The law on a compiled derivation (sharing its tape).
+            pub fn new(model: &SymbolicModel) -> Self {
+                $law { evaluator: model.compiled.clone(), ratio: DEFAULT_SINGULAR_RATIO }
+            }
+
+            /// Sets the threshold on the Hadamard ratio of J_e below which it counts as
+            /// singular.
+            #[must_use]
+            pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
+                self.ratio = ratio;
+                self
+            }
+        }
+
         impl<N: Dim, M: Dim> VelocitySolver<N, M> for $law
         where
             DefaultAllocator: SolverAlloc<N, M>,
@@ -195,11 +170,11 @@ macro_rules! symbolic_law {
             }
 
             fn dof(&self) -> usize {
-                self.evaluator.dof()
+                self.evaluator.shape.n
             }
 
             fn task_dim(&self) -> usize {
-                self.evaluator.task_dim()
+                self.evaluator.shape.m
             }
 
             fn qdot(
@@ -207,8 +182,7 @@ macro_rules! symbolic_law {
                 q: &OVector<f64, N>,
                 xdot: &OVector<f64, M>,
             ) -> Result<OVector<f64, N>, SolveError> {
-                let r = self.evaluator.dof().saturating_sub(self.evaluator.task_dim());
-                self.solve(q, xdot, &vec![0.0; r])
+                with_zero_rows(self.evaluator.shape.r(), |rows| self.solve(q, xdot, rows))
             }
 
             fn constrained(&self) -> Option<&dyn ConstrainedSolver<N, M>> {
@@ -221,15 +195,15 @@ macro_rules! symbolic_law {
             DefaultAllocator: SolverAlloc<N, M>,
         {
             fn rows(&self) -> usize {
-                self.evaluator.dof() - self.evaluator.task_dim()
+                self.evaluator.shape.r()
             }
 
             fn residual(&self, q: &OVector<f64, N>) -> Result<Vec<f64>, SolveError> {
-                Ok(evaluate_at(&self.evaluator, q.as_slice())?.constraint)
+                Ok(self.evaluator.at(q.as_slice())?.constraint)
             }
 
             fn target(&self) -> Option<Vec<f64>> {
-                Some(vec![0.0; ConstrainedSolver::<N, M>::rows(self)])
+                Some(vec![0.0; self.evaluator.shape.r()])
             }
 
             fn qdot_with_rows(
@@ -242,7 +216,12 @@ macro_rules! symbolic_law {
             }
 
             fn regularity(&self, q: &OVector<f64, N>) -> Result<Regularity, SolveError> {
-                regularity(&evaluate_at(&self.evaluator, q.as_slice())?)
+                // det J_e from its expression, and its Hadamard ratio.
+                let e = self.evaluator.at(q.as_slice())?;
+                Ok(Regularity {
+                    det: e.det_je,
+                    ratio: hadamard_ratio(e.det_je, &e.extended_jacobian),
+                })
             }
         }
     };
@@ -260,18 +239,6 @@ pub struct GeneralizedInverse {
 }
 
 impl GeneralizedInverse {
-    /// The law on a compiled derivation (sharing its tape).
-    pub fn new(model: &SymbolicModel) -> Self {
-        GeneralizedInverse { evaluator: model.compiled.clone(), ratio: DEFAULT_SINGULAR_RATIO }
-    }
-
-    /// Sets the threshold on the Hadamard ratio of J_e below which it counts as singular.
-    #[must_use]
-    pub fn with_singular_ratio(mut self, ratio: f64) -> Self {
-        self.ratio = ratio;
-        self
-    }
-
     fn solve<N: Dim, M: Dim>(
         &self,
         q: &OVector<f64, N>,
@@ -281,11 +248,7 @@ impl GeneralizedInverse {
     where
         DefaultAllocator: SolverAlloc<N, M>,
     {
-        let e = evaluate(&self.evaluator, q.as_slice(), xdot.as_slice())?;
-        check_len("the constraint right-hand side", rows.len(), e.null_space.ncols())?;
-        check_finite(&e.extended_jacobian, "J_e")?;
-        check_finite(&e.null_space, "Z")?;
-        check_regular(&e, self.ratio)?;
+        let e = self.evaluator.regular_at(q.as_slice(), xdot.as_slice(), rows, self.ratio)?;
         let x = DVector::from_column_slice(xdot.as_slice());
         // The null-space directions: n_J for r = 1, as in (5.2). For r > 1 the minor basis Z
         // degenerates where the leading m×m minor of J vanishes although J_e is regular there
@@ -305,11 +268,7 @@ impl GeneralizedInverse {
             &DVector::from_column_slice(rows),
             || SolveError::Algorithmic { det: e.det_je },
         )?;
-        if qdot.iter().all(|v| v.is_finite()) {
-            Ok(to_output(q, &qdot))
-        } else {
-            Err(SolveError::NonFiniteResult("q̇"))
-        }
+        Ok(to_output(q, &finite_qdot(qdot)?))
     }
 }
 
@@ -359,11 +318,11 @@ impl SymbolicModel {
 
 impl Model for SymbolicModel {
     fn dof(&self) -> usize {
-        self.compiled.dof()
+        self.compiled.shape.n
     }
 
     fn task_dim(&self) -> usize {
-        self.compiled.task_dim()
+        self.compiled.shape.m
     }
 
     fn kind(&self) -> TaskKind {
@@ -417,7 +376,7 @@ mod tests {
             let q = DVector::from_fn(6, |_, _| next());
             let xdot = DVector::from_vec(vec![0.3, -0.2]);
             let (Ok(a), Ok(b)) = (ej.qdot(&q, &xdot), gi.qdot(&q, &xdot)) else { continue };
-            let e = evaluate(&sm.compiled, q.as_slice(), xdot.as_slice()).unwrap();
+            let e = sm.compiled.at(q.as_slice()).unwrap();
             let sv = e.extended_jacobian.clone().singular_values();
             let cond = sv.max() / sv.min();
             // Both solves are backward stable: their difference is a few cond·ε.

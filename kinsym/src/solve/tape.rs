@@ -173,11 +173,8 @@ impl TapeKinematics {
 
     fn values(&self, q: &[f64]) -> Result<Vec<f64>, SolveError> {
         let v = self.function.eval(q)?;
-        if v.iter().all(|x| x.is_finite()) {
-            Ok(v)
-        } else {
-            Err(SolveError::NonFinite("the forward kinematics"))
-        }
+        super::check_finite(&v, "the forward kinematics")?;
+        Ok(v)
     }
 
     /// The tip position and rotation matrix in base coordinates.

@@ -254,18 +254,9 @@ where
 
     fn eval(&self, q: &OVector<f64, N>) -> Result<OVector<f64, M>, SolveError> {
         let x = (self.f)(q);
-        if x.len() != self.m.value() {
-            return Err(SolveError::Dimension(format!(
-                "f(q) has {} entries, expected {}",
-                x.len(),
-                self.m.value()
-            )));
-        }
-        if x.iter().all(|v| v.is_finite()) {
-            Ok(x)
-        } else {
-            Err(SolveError::NonFinite("f(q)"))
-        }
+        super::check_len("f(q)", x.len(), self.m.value())?;
+        super::check_finite(&x, "f(q)")?;
+        Ok(x)
     }
 }
 
@@ -338,11 +329,8 @@ where
 
     fn eval(&self, q: &OVector<f64, N>) -> Result<(Vector3<f64>, Matrix3<f64>), SolveError> {
         let (p, r) = (self.f)(q);
-        if p.iter().chain(r.iter()).all(|v| v.is_finite()) {
-            Ok((p, r))
-        } else {
-            Err(SolveError::NonFinite("the tip pose"))
-        }
+        super::check_finite(p.iter().chain(r.iter()), "the tip pose")?;
+        Ok((p, r))
     }
 }
 
