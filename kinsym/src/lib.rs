@@ -35,6 +35,8 @@ pub mod cse;
 #[cfg(feature = "symbolic")]
 pub mod derivation;
 #[cfg(feature = "symbolic")]
+pub mod diagnostic;
+#[cfg(feature = "symbolic")]
 pub mod diff;
 #[cfg(feature = "symbolic")]
 pub mod emit;

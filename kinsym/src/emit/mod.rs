@@ -916,7 +916,7 @@ fn write_solvers_tracked(
 /// ` at line L, column C` for a byte span of `text`.
 fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     let Some(span) = span else { return String::new() };
-    let (line, column) = crate::kinematics::error::line_column(text, span.start);
+    let (line, column) = crate::diagnostic::line_column(text, span.start);
     format!(" at line {line}, column {column}")
 }
 

@@ -6,6 +6,12 @@
 
 use std::fmt;
 
+/// The line and column of a byte offset (`diagnostic::line_column`), for the URDF screen.
+pub(crate) use crate::diagnostic::line_column;
+/// The one-line display of quoted text that the messages of kinsym's errors use
+/// (`diagnostic::OneLine`), by its older name.
+pub(crate) use crate::diagnostic::OneLine as Line;
+
 /// Why a robot could not be built or modelled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -193,23 +199,6 @@ pub enum KinematicsError {
     },
 }
 
-/// Text from a file or the command line, shown on one line: line breaks and other control
-/// characters as escapes (`\n`), so that every message stays the single line it promises.
-pub(crate) struct Line<'a>(pub(crate) &'a str);
-
-impl fmt::Display for Line<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for c in self.0.chars() {
-            if c.is_control() {
-                write!(f, "{}", c.escape_debug())?;
-            } else {
-                write!(f, "{c}")?;
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Formats a non-empty context as ` (context)`.
 struct Context<'a>(&'a String);
 
@@ -248,30 +237,18 @@ impl KinematicsError {
     }
 }
 
-/// The 1-based line and column (in characters) of byte offset `at` of `text`.
-pub(crate) fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let mut at = at.min(text.len());
-    while !text.is_char_boundary(at) {
-        at -= 1;
-    }
-    let before = &text[..at];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[line_start..].chars().count() + 1)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn locations_count_lines_and_characters() {
+        // `diagnostic::line_column` has the cases; here, that a spec error carries its result.
         let text = "a = 1\nθ = \"x\"\n";
-        assert_eq!(line_column(text, 0), (1, 1));
-        assert_eq!(line_column(text, 6), (2, 1));
-        // 'θ' takes two bytes, so byte 10 is the fourth character of line 2.
-        assert_eq!(line_column(text, 10), (2, 4));
-        assert_eq!(line_column(text, 999), (3, 1));
+        let e = KinematicsError::spec("r.toml", text, 10, "bad");
+        assert_eq!(e.to_string(), "r.toml:2:4: bad");
+        let e = KinematicsError::urdf_at(text, 999, "bad");
+        assert_eq!(e.to_string(), "invalid urdf: line 3, column 1: bad");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! and det JJᵀ, and the angles that enter sines and cosines.
 
 use crate::derivation::Derivation;
+use crate::diagnostic;
 use crate::expr::{ExprId, Graph, Node, SymbolId};
 use crate::kinematics::TaskModel;
 use crate::parse::{self, ParseError, Resolution};
@@ -165,19 +166,12 @@ pub fn parse_relation(
     Err(err("expected the form 'qi = expression in the other joints'".to_owned()))
 }
 
-/// A parse error of one side of the relation, with the column in the whole text and a caret.
+/// A parse error of one side of the relation (`part`, at byte `offset` of `text`), with the
+/// column in the whole text and a caret.
 fn render_at(e: &ParseError, text: &str, part: &str, offset: usize) -> String {
-    let start = offset + e.span.start.min(part.len());
-    let column = text.get(..start).map_or(0, |s| s.chars().count()) + 1;
-    let width = part
-        .get(e.span.start.min(part.len())..e.span.end.min(part.len()))
-        .map_or(1, |s| s.chars().count().max(1));
-    format!(
-        "{} at column {column}\n  {text}\n  {}{}",
-        e.kind,
-        " ".repeat(column - 1),
-        "^".repeat(width)
-    )
+    let span = offset + e.span.start.min(part.len())..offset + e.span.end.min(part.len());
+    let (_, column) = diagnostic::line_column(text, span.start);
+    format!("{} at column {column}\n{}", e.kind, diagnostic::caret(text, span))
 }
 
 /// Symbols that occur inside `sin`/`cos` arguments below `roots`.

@@ -14,6 +14,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use kinsym::diagnostic;
 use kinsym::evaluation::Evaluator;
 use kinsym::show;
 use kinsym::Graph;
@@ -204,17 +205,11 @@ fn has_null(v: &serde_json::Value) -> bool {
 /// for the caret rendering of an objective's syntax error, whose last line underlines the
 /// offending text and is meant to be read below it.
 fn escaped(text: &str) -> String {
-    let caret = text.contains('\n')
-        && text.lines().last().is_some_and(|l| {
-            let l = l.trim();
-            !l.is_empty() && l.chars().all(|c| c == '^')
-        });
-    if caret {
-        return text.to_owned();
+    if diagnostic::ends_with_caret(text) {
+        text.to_owned()
+    } else {
+        diagnostic::OneLine(text).to_string()
     }
-    text.chars()
-        .map(|c| if c.is_control() { c.escape_debug().to_string() } else { c.to_string() })
-        .collect()
 }
 
 /// The error and its causes on one line, `context: cause: …`, leaving out a cause whose text
