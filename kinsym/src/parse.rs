@@ -14,6 +14,7 @@ use std::borrow::Cow;
 use std::fmt;
 use std::ops::Range;
 
+use crate::diagnostic::{caret, line_column};
 use crate::expr::{ExprError, ExprId, Func, Graph, Node};
 use crate::number::Rational;
 
@@ -173,41 +174,13 @@ impl ParseError {
     ///       ^^^^
     /// ```
     pub fn render(&self, text: &str) -> String {
-        let start = floor_char_boundary(text, self.span.start);
-        let (line_start, line_end) = line_bounds(text, start);
-        let end = floor_char_boundary(text, self.span.end).clamp(start, line_end);
-        let line: String = text
-            .get(line_start..line_end)
-            .unwrap_or("")
-            .chars()
-            .map(|c| if c.is_control() { ' ' } else { c })
-            .collect();
-        let pad = text.get(line_start..start).map_or(0, |s| s.chars().count());
-        let width = text.get(start..end).map_or(0, |s| s.chars().count()).max(1);
-        format!("error: {self}\n  {line}\n  {}{}", " ".repeat(pad), "^".repeat(width))
+        format!("error: {self}\n{}", caret(text, self.span.clone()))
     }
 }
 
-/// The largest char boundary of `text` at or before `at`.
-fn floor_char_boundary(text: &str, at: usize) -> usize {
-    let mut at = at.min(text.len());
-    while !text.is_char_boundary(at) {
-        at -= 1;
-    }
-    at
-}
-
-/// The byte range of the line of `text` that contains the char boundary `at`.
-fn line_bounds(text: &str, at: usize) -> (usize, usize) {
-    let start = text.get(..at).and_then(|s| s.rfind('\n')).map_or(0, |i| i + 1);
-    let end = text.get(at..).and_then(|s| s.find('\n')).map_or(text.len(), |i| at + i);
-    (start, end)
-}
-
+/// The column of byte offset `at` of `text`, on its line.
 fn column_of(text: &str, at: usize) -> usize {
-    let at = floor_char_boundary(text, at);
-    let (line_start, _) = line_bounds(text, at);
-    text.get(line_start..at).map_or(0, |s| s.chars().count()) + 1
+    line_column(text, at).1
 }
 
 /// Parses `text` into `graph`, interning every identifier as a symbol.
