@@ -112,6 +112,6 @@ impl From<ProblemError> for EmitError {
 /// ` at line L, column C` for a byte span of `text`.
 fn location(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     let Some(span) = span else { return String::new() };
-    let (line, column) = crate::kinematics::error::line_column(text, span.start);
+    let (line, column) = crate::diagnostic::line_column(text, span.start);
     format!(" at line {line}, column {column}")
 }

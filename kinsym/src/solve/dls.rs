@@ -4,10 +4,11 @@
 //! (Nakamura and Hanafusa 1986; Chiaverini's form) damps only near a singularity:
 //! λ² = λ_max²·(1 − (σ_min/ε)²) when σ_min < ε, and 0 (the pseudoinverse) otherwise.
 
-use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OVector, U1};
+use nalgebra::{DefaultAllocator, DimMin, DimMinimum, DimSub, OVector, U1};
 
+use super::law::{finite_qdot, task_law_accessors};
 use super::linalg::SvdAlloc;
-use super::pinv::{apply, finite_qdot, SvdAt};
+use super::pinv::{apply, SvdAt};
 use super::{SolveError, SolverAlloc, TaskFunction, VelocitySolver, DEFAULT_SINGULAR_RATIO};
 
 /// How much damping to apply.
@@ -79,17 +80,7 @@ where
     DimMinimum<T::Task, T::Dof>: DimSub<U1>,
     DefaultAllocator: SolverAlloc<T::Dof, T::Task> + SvdAlloc<T::Dof, T::Task>,
 {
-    fn name(&self) -> &str {
-        "dls"
-    }
-
-    fn dof(&self) -> usize {
-        self.task.dims().0.value()
-    }
-
-    fn task_dim(&self) -> usize {
-        self.task.dims().1.value()
-    }
+    task_law_accessors!("dls");
 
     fn qdot(
         &self,
@@ -109,21 +100,16 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solve::{TaskFunction, VectorTask};
-    use nalgebra::{Vector2, Vector3, U2, U3};
-
-    fn planar3r(q: &Vector3<f64>) -> Vector2<f64> {
-        let (a, b, c) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
-        Vector2::new(a.cos() + b.cos() + c.cos(), a.sin() + b.sin() + c.sin())
-    }
+    use crate::solve::testkit::{planar3r_task, regular_q, xdot};
+    use crate::solve::TaskFunction;
+    use nalgebra::{Vector2, Vector3};
 
     #[test]
     fn damped_inverse_matches_the_normal_equations() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let lambda = 0.3;
         let law = DampedLeastSquares::new(task.clone(), lambda).unwrap();
-        let q = Vector3::new(0.3, 0.7, -0.4);
-        let xdot = Vector2::new(0.1, -0.2);
+        let (q, xdot) = (regular_q(), xdot());
         let j = task.jacobian(&q).unwrap();
         let expected = j.transpose()
             * (j * j.transpose() + nalgebra::Matrix2::identity() * lambda * lambda)
@@ -135,7 +121,7 @@ mod tests {
 
     #[test]
     fn bounded_at_a_singularity() {
-        let task = VectorTask::new(U3, U2, planar3r);
+        let task = planar3r_task();
         let singular = Vector3::new(0.2, 0.0, 0.0);
         let xdot = Vector2::new(0.0, 1.0);
         for law in [
