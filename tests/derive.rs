@@ -86,6 +86,34 @@ fn derived_planar3r_equals_the_build_script_solver() {
 }
 
 #[test]
+fn derived_ik_reaches_the_target_by_a_hand_forward_kinematics() {
+    // Unit links: x = Σ cos(q1 + … + qk), y = Σ sin(…), written out here.
+    let hand = |q: &[f64; 3]| {
+        let t = [q[0], q[0] + q[1], q[0] + q[1] + q[2]];
+        [t.iter().map(|a| a.cos()).sum::<f64>(), t.iter().map(|a| a.sin()).sum::<f64>()]
+    };
+    let q_true = [0.4, 1.1, -0.7];
+    assert!(Planar3r::forward(&q_true)
+        .iter()
+        .zip(hand(&q_true))
+        .all(|(a, b)| (a - b).abs() < 1e-14));
+    let target = hand(&q_true);
+    let options = kinsym::ik::IkOptions { time_limit: f64::INFINITY, ..Default::default() };
+    let s = Planar3r::ik(&target, &[0.0, 0.5, 0.5], &options).unwrap();
+    let reached = hand(&s.q);
+    assert!((reached[0] - target[0]).abs().max((reached[1] - target[1]).abs()) < 1e-12, "{s:?}");
+    // The same algorithm on the build script's module: the same kernels, the same answer.
+    let b = generated::planar3r_sin_sq::ik(&target, &[0.0, 0.5, 0.5], &options).unwrap();
+    assert_eq!(s.q.map(f64::to_bits), b.q.map(f64::to_bits));
+    assert!(s.extremal && Planar3r::LIMITS == generated::planar3r_sin_sq::LIMITS);
+    // The derive takes the Planar4r's r = 2 as well.
+    let t4 = Planar4r::forward(&[0.3, 0.7, -0.5, 0.9]);
+    let s4 = Planar4r::ik(&t4, &[0.1, 0.2, 0.3, 0.4], &options).unwrap();
+    let r4 = Planar4r::forward(&s4.q);
+    assert!((r4[0] - t4[0]).abs().max((r4[1] - t4[1]).abs()) < 1e-9, "{s4:?}");
+}
+
+#[test]
 fn derived_planar4r_solves_its_rows() {
     let q = [0.3, 0.7, -0.5, 0.9];
     let xdot = [0.2, -0.1];

@@ -95,3 +95,99 @@ fn extended_jacobian_ik_closes_a_pose_loop_of_the_iiwa7() {
     assert!(extended.iter().all(|&c| c <= 1e-9), "{extended:?}");
     assert!(pinv[9] > 100.0 * extended[9].max(1e-12), "{pinv:?}");
 }
+
+/// A deterministic generator for test targets (not the solver's).
+struct Lcg(u64);
+
+impl Lcg {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A generated pose solver's `ik`.
+type PoseIk<const N: usize> = fn(
+    &[[f64; 4]; 4],
+    &[f64; N],
+    &IkOptions,
+) -> Result<kinsym::ik::IkSolution<N>, kinsym::ik::IkError>;
+
+/// The generated `ik` of one arm on `count` targets of TRAC-IK's protocol (configurations
+/// uniform within the limits, target = their pose, seed = the midpoint of the limits): every
+/// answer is checked by the interpreted forward kinematics of the same URDF (tapes of the
+/// symbolic model, not the generated code) to be within tolerance and within the limits.
+/// Returns (solved, extremal).
+fn generated_ik_checked_independently<const N: usize>(
+    urdf: &str,
+    forward: fn(&[f64; N]) -> [[f64; 4]; 4],
+    ik: PoseIk<N>,
+    limits: [(f64, f64); N],
+    count: usize,
+) -> (usize, usize) {
+    let interpreted = solver(urdf, "joint_centering");
+    assert_eq!(interpreted.limits(), limits.to_vec(), "the generated limits are the URDF's");
+    let seed = limits.map(|(lo, hi)| 0.5 * (lo + hi));
+    // No time limit: the count must not depend on the machine's load (the benchmark applies
+    // the 5 ms budget).
+    let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
+    let mut rng = Lcg(0x1234_5678);
+    let (mut solved, mut extremal) = (0, 0);
+    for _ in 0..count {
+        let q_true = limits.map(|(lo, hi)| lo + (hi - lo) * rng.unit());
+        let target = forward(&q_true);
+        let independent: Vec<f64> = interpreted.forward(&q_true).unwrap();
+        let flat: Vec<f64> = target.iter().flatten().copied().collect();
+        assert!(max_diff(&independent, &flat) < 1e-12, "generated and interpreted f differ");
+        let Ok(s) = ik(&target, &seed, &options) else { continue };
+        solved += 1;
+        extremal += usize::from(s.extremal);
+        let check = interpreted.solve(
+            Method::PinvNewton,
+            &flat,
+            &s.q,
+            &IkOptions { max_iterations: 1, ..options },
+        );
+        // A pseudoinverse Newton started at the answer stops there at once when the answer is
+        // within tolerance by the interpreted kinematics: iterations 0, q unchanged.
+        let check = check.unwrap();
+        assert_eq!(check.iterations, 0, "{s:?} is not within tolerance by the interpreted f");
+        assert!(check.position_error <= 1e-5 && check.orientation_error <= 1e-5);
+        assert!(s.q.iter().zip(&limits).all(|(v, (lo, hi))| lo <= v && v <= hi), "{s:?}");
+        assert!(s.q.iter().all(|v| v.is_finite()));
+        // Same query, same answer.
+        let again = ik(&target, &seed, &options).unwrap();
+        assert_eq!(again.q.map(f64::to_bits), s.q.map(f64::to_bits));
+    }
+    (solved, extremal)
+}
+
+#[test]
+fn generated_ik_of_the_iiwa14_is_checked_by_the_interpreted_kinematics() {
+    use generated::iiwa14_joint_centering as arm;
+    let (solved, extremal) = generated_ik_checked_independently(
+        "tests/data/iiwa14_r820.urdf",
+        arm::forward,
+        arm::ik,
+        arm::LIMITS,
+        300,
+    );
+    eprintln!("iiwa14: solved {solved} of 300, extremal {extremal}");
+    assert!(solved >= 299, "solved {solved} of 300");
+    assert!(extremal * 100 >= 95 * solved, "extremal {extremal} of {solved}");
+}
+
+#[test]
+fn generated_ik_of_the_panda_is_checked_by_the_interpreted_kinematics() {
+    use generated::panda_joint_centering as arm;
+    let (solved, extremal) = generated_ik_checked_independently(
+        "tests/data/panda.urdf",
+        arm::forward,
+        arm::ik,
+        arm::LIMITS,
+        300,
+    );
+    eprintln!("panda: solved {solved} of 300, extremal {extremal}");
+    assert!(solved >= 299, "solved {solved} of 300");
+    assert!(extremal * 100 >= 95 * solved, "extremal {extremal} of {solved}");
+}

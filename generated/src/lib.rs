@@ -1,7 +1,8 @@
 //! Inverse-kinematics solvers emitted by kinsym at build time, one module per spec in
 //! `generated/robots/`. Each module has `qdot` (the branch-free extended-Jacobian kernel,
 //! returning q̇ and det J_e), `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
-//! `extended_jacobian`, and a safe `Solver` wrapper. The formatted sources are snapshotted in
+//! `extended_jacobian`, a safe `Solver` wrapper, and position-level IK: `forward` (f(q)),
+//! `LIMITS`, and `ik` (`kinsym::ik::solve` on the module's kernels). The formatted sources are snapshotted in
 //! `tests/snapshots/` of the workspace so that a change in the math shows up in review.
 // The emitted code and this wrapper handle user input without unwrap()/expect(), as in kinsym.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
@@ -55,4 +56,22 @@ solver! {
 solver! {
     /// Planar 8R (r = 6) with g = Σ sin²qᵢ, i = 2…8: the scaling series of the benches.
     planar8r_sin_sq
+}
+solver! {
+    /// KUKA LBR iiwa 14 R820 from its URDF (`tests/data/iiwa14_r820.urdf`), pose task,
+    /// joint centering: TRAC-IK's benchmark arm.
+    iiwa14_joint_centering
+}
+solver! {
+    /// KUKA LBR iiwa 14 R820 from its URDF, pose task, g = det JJᵀ.
+    iiwa14_manipulability2
+}
+solver! {
+    /// Franka Emika Panda from its URDF (`tests/data/panda.urdf`), pose task, joint
+    /// centering: TRAC-IK's benchmark arm.
+    panda_joint_centering
+}
+solver! {
+    /// Franka Emika Panda from its URDF, pose task, g = det JJᵀ.
+    panda_manipulability2
 }

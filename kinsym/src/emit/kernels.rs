@@ -8,6 +8,7 @@
 use crate::cse::{self, Input, OpCount, Program};
 use crate::derivation::Derivation;
 use crate::expr::{ExprId, Graph, Node, SymbolId};
+use crate::kinematics::Task;
 use crate::matrix;
 use crate::number::Rational;
 
@@ -23,6 +24,9 @@ pub struct Kernels {
     pub task_dim: usize,
     /// q, xdot → q̇ (n), det J_e, and the Hadamard bound Π‖row of J_e‖.
     pub qdot: Program,
+    /// q → f(q), the tip's task value: for a pose the 16 entries of its homogeneous matrix
+    /// row by row, for an orientation the 9 of its rotation, otherwise f's coordinates.
+    pub forward: Program,
     /// q → J, row by row.
     pub jacobian: Program,
     /// q → g.
@@ -306,6 +310,28 @@ fn candidates(
     Ok((je_program, built))
 }
 
+/// The outputs of the `forward` kernel (see [`Kernels::forward`]).
+fn forward_outputs(graph: &mut Graph, d: &Derivation) -> Result<Vec<ExprId>, EmitError> {
+    let model = &d.model;
+    Ok(match model.task {
+        Task::Pose => {
+            let (zero, one) = (graph.int(0), graph.int(1));
+            let mut out = Vec::with_capacity(16);
+            for (row, p) in model.rotation.iter().zip(model.position) {
+                out.extend(row);
+                out.push(p);
+            }
+            out.extend([zero, zero, zero, one]);
+            out
+        }
+        Task::Orientation => model.rotation.iter().flatten().copied().collect(),
+        Task::Position => model.position.to_vec(),
+        Task::PlanarPosition | Task::PlanarPose => {
+            model.f.clone().ok_or_else(|| EmitError::Syntax("a planar task without f".into()))?
+        }
+    })
+}
+
 impl Kernels {
     /// Lowers the quantities of a derivation.
     pub fn new(graph: &mut Graph, d: &Derivation) -> Result<Kernels, EmitError> {
@@ -337,6 +363,8 @@ impl Kernels {
         let (qdot, qdot_choice) = choice::choose(built, &extended_jacobian, n, m)
             .ok_or_else(|| EmitError::Syntax("no q̇ program".into()))?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
+        let forward_exprs = forward_outputs(graph, d)?;
+        let (_, forward) = cheaper_entries(graph, &qs, &forward_exprs)?;
         let (_, mut constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
         let shared_constraint =
             cse::lower_with_lets(graph, qs.to_vec(), &grads.shared_lets, &grads.shared_constraint)?;
@@ -347,6 +375,7 @@ impl Kernels {
             dof: n,
             task_dim: m,
             qdot,
+            forward,
             jacobian,
             objective,
             constraint,

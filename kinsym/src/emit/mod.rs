@@ -35,7 +35,7 @@ mod write;
 
 pub use choice::{Accuracy, Candidate, GradientForm, QdotChoice, QdotForm, BOUND_FACTOR};
 pub use kernels::{check_size, cramer_products, Kernels, MAX_CRAMER_PRODUCTS};
-pub use module::{emit_rust, format_tokens, solver_tokens, stats};
+pub use module::{emit_rust, format_tokens, solver_tokens, stats, task_value};
 pub use spec::{derive_spec, parse_spec, robot_file, SolverSpec};
 pub use write::write_solvers;
 

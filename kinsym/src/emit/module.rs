@@ -11,6 +11,7 @@ use crate::cse::{OpCount, Program};
 use crate::derivation::Derivation;
 use crate::expr::Graph;
 use crate::kinematics::error::Line;
+use crate::kinematics::Task;
 
 use super::{choice, rust, EmitError, Kernels};
 
@@ -138,6 +139,7 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
     let qdot = qdot_functions(k);
     let kernels = kernel_functions(d, k);
     let solver = solver_items(n, m);
+    let ik = ik_items(d, k);
     let (n, m) = (int(n), int(m));
     Ok(quote! {
         #summary_doc
@@ -150,7 +152,117 @@ fn module_tokens(d: &Derivation, k: &Kernels, name: &str) -> Result<TokenStream,
         #qdot
         #kernels
         #solver
+        #ik
     })
+}
+
+/// The Rust type of a task's values (what `forward` returns and `ik` takes as target), the
+/// shape of the `forward` program's outputs, the `kinsym::ik` task marker, and the value in
+/// words; the derive macro names the same type.
+pub fn task_value(task: Task) -> (TokenStream, Vec<usize>, TokenStream, &'static str) {
+    match task {
+        Task::Pose => (
+            quote!([[f64; 4]; 4]),
+            vec![4, 4],
+            quote!(::kinsym::ik::Pose),
+            "the tip pose as a homogeneous transform, row-major: `m[i][j]` is row i, column j; \
+             the rotation in `m[0..3][0..3]`, the translation in `m[0][3]`, `m[1][3]`, `m[2][3]`",
+        ),
+        Task::Orientation => (
+            quote!([[f64; 3]; 3]),
+            vec![3, 3],
+            quote!(::kinsym::ik::Orientation),
+            "the tip rotation matrix in base coordinates, row-major",
+        ),
+        Task::Position => (
+            quote!([f64; 3]),
+            vec![3],
+            quote!(::kinsym::ik::Position),
+            "the tip position (x, y, z) in base coordinates",
+        ),
+        Task::PlanarPosition => (
+            quote!([f64; 2]),
+            vec![2],
+            quote!(::kinsym::ik::PlanarPosition),
+            "the tip position (x, y) in the base plane",
+        ),
+        Task::PlanarPose => (
+            quote!([f64; 3]),
+            vec![3],
+            quote!(::kinsym::ik::PlanarPose),
+            "the tip position (x, y) in the base plane and its angle φ about z",
+        ),
+    }
+}
+
+/// `forward`, `LIMITS`, the `kinsym::ik::Kernels` impl and `ik`.
+fn ik_items(d: &Derivation, k: &Kernels) -> TokenStream {
+    let (n, m) = (k.dof, k.task_dim);
+    let (value, shape, marker, words) = task_value(d.model.task);
+    let forward = function(
+        &format!("Forward kinematics f(q): {words}."),
+        "forward",
+        n,
+        &k.forward,
+        value.clone(),
+        &shape,
+    );
+    let limits = d.model.limits.iter().map(|l| {
+        let (lo, hi) = l.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        let (lo, hi) = (rust::float_item(lo), rust::float_item(hi));
+        quote!((#lo, #hi))
+    });
+    let (nl, ml) = (int(n), int(m));
+    quote! {
+        #forward
+        /// The joint limits (lower, upper) in radians (metres for a prismatic joint); a joint
+        /// without limits has (−∞, ∞).
+        pub const LIMITS: [(f64, f64); #nl] = [#(#limits),*];
+
+        /// This module's kernels, for `kinsym::ik::solve` and `kinsym::ik::pinv_newton`.
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct IkKernels;
+
+        impl ::kinsym::ik::Kernels<#nl, #ml> for IkKernels {
+            type Task = #marker;
+            fn forward(&self, q: &[f64; #nl]) -> #value {
+                forward(q)
+            }
+            fn jacobian(&self, q: &[f64; #nl]) -> [[f64; #nl]; #ml] {
+                jacobian(q)
+            }
+            fn constraint(&self, q: &[f64; #nl], out: &mut [f64]) {
+                for (o, g) in out.iter_mut().zip(constraint(q)) {
+                    *o = g;
+                }
+            }
+            fn extended_jacobian(&self, q: &[f64; #nl]) -> [[f64; #nl]; #nl] {
+                extended_jacobian(q)
+            }
+            fn objective(&self, q: &[f64; #nl]) -> f64 {
+                objective(q)
+            }
+            fn limits(&self) -> [(f64, f64); #nl] {
+                LIMITS
+            }
+        }
+
+        /// Joint angles for `target` (of [`forward`]'s type) from `seed`: Levenberg–Marquardt
+        /// onto the target within [`LIMITS`], then Newton with the extended Jacobian onto
+        /// G = 0, so that g is extremal on the target's fibre (`extremal` says whether it got
+        /// there). Deterministic: the same query gives the same answer. See `kinsym::ik`.
+        ///
+        /// # Errors
+        /// A non-finite or non-rigid target, a seed outside the limits, invalid options, or
+        /// no configuration within tolerance in the budget (with the best error found).
+        pub fn ik(
+            target: &#value,
+            seed: &[f64; #nl],
+            options: &::kinsym::ik::IkOptions,
+        ) -> ::core::result::Result<::kinsym::ik::IkSolution<#nl>, ::kinsym::ik::IkError> {
+            ::kinsym::ik::solve(&IkKernels, target, seed, options)
+        }
+    }
 }
 
 /// `qdot` (q̇ and det J_e) and `qdot_with_bound` (with Hadamard's bound as well).

@@ -35,17 +35,22 @@ fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
+/// An `f64` literal as a list item or initializer (`-2.5`, no parentheses).
+pub(crate) fn float_item(value: f64) -> TokenStream {
+    if value.is_finite() && value.is_sign_negative() {
+        let magnitude = magnitude(value.abs());
+        return quote!(-#magnitude);
+    }
+    float(value)
+}
+
 /// An `f64` literal; negative values in parentheses so they bind as one operand.
 pub(crate) fn float(value: f64) -> TokenStream {
     if value.is_nan() {
-        return quote!(::core::f64::NAN);
+        return quote!(f64::NAN);
     }
     if value.is_infinite() {
-        return if value > 0.0 {
-            quote!(::core::f64::INFINITY)
-        } else {
-            quote!(::core::f64::NEG_INFINITY)
-        };
+        return if value > 0.0 { quote!(f64::INFINITY) } else { quote!(f64::NEG_INFINITY) };
     }
     let magnitude = magnitude(value.abs());
     if value.is_sign_negative() {
@@ -264,7 +269,7 @@ fn value(instr: &Instr, names: &[TokenStream]) -> TokenStream {
             }
         }
         // Named by `body` itself.
-        Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(::core::f64::NAN),
+        Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(f64::NAN),
     }
 }
 

@@ -35,22 +35,39 @@ where
     let mut q = *seed;
     let mut counts = Counts::default();
     let mut best = Best::none();
-    loop {
-        match query.reach(&mut q, &mut counts, &mut best) {
-            Reach::Converged => break,
-            Reach::Stalled => {
-                counts.restarts += 1;
-                q = query.random(&mut rng);
+    let mut first = None;
+    for _ in 0..options.extremal_attempts.max(1) {
+        loop {
+            match query.reach(&mut q, &mut counts, &mut best) {
+                Reach::Converged => break,
+                Reach::Stalled => {
+                    counts.restarts += 1;
+                    q = query.random(&mut rng);
+                }
+                // Out of budget: the first configuration within tolerance, if there is one.
+                Reach::Out(budget) => {
+                    return match first {
+                        Some(reached) => Ok(query.solution(reached, counts, false)),
+                        None => Err(best.error(budget, counts.restarts)),
+                    };
+                }
             }
-            Reach::Out(budget) => return Err(best.error(budget, counts.restarts)),
         }
+        let reached = q;
+        first.get_or_insert(reached);
+        if !options.extremal {
+            break;
+        }
+        if query.extremise(&mut q, &mut counts) {
+            return Ok(query.solution(q, counts, true));
+        }
+        // Newton left the limits or met a singular J_e from this point of the fibre: another
+        // phase-1 answer, from a random configuration, may lie nearer a root within them.
+        counts.restarts += 1;
+        q = query.random(&mut rng);
     }
-    let reached = q;
-    let extremal = options.extremal && query.extremise(&mut q, &mut counts);
-    if !extremal {
-        q = reached;
-    }
-    Ok(query.solution(q, counts, extremal))
+    let reached = first.unwrap_or(q);
+    Ok(query.solution(reached, counts, false))
 }
 
 /// The KDL-style baseline (`ChainIkSolverPos_NR_JL`): Newton with the pseudoinverse,

@@ -15,7 +15,9 @@
 //!    [`IkOptions::max_newton_step`] radians in every joint (a full step across a region where
 //!    J_e is nearly singular can land on another branch of G = 0), accepted only while the
 //!    iterate stays within the limits and J_e stays regular (|det J_e| over Hadamard's bound
-//!    above [`IkOptions::min_relative_det`]). If that fails the phase-1 configuration is
+//!    above [`IkOptions::min_relative_det`]). If that fails, phase 1 restarts from a random
+//!    configuration for another point of the fibre, up to [`IkOptions::extremal_attempts`]
+//!    times; after that (or when the budget runs out) the first phase-1 configuration is
 //!    returned with [`IkSolution::extremal`] `false`.
 //!
 //! Errors are measured the way TRAC-IK measures them: per component, position in metres and
@@ -91,6 +93,10 @@ pub struct IkOptions {
     pub min_relative_det: f64,
     /// Whether to run phase 2 at all (`false`: the first configuration within tolerance).
     pub extremal: bool,
+    /// How many phase-1 answers phase 2 starts from before giving up on G = 0: the first from
+    /// the seed, the others from random configurations (Newton from one point of the fibre
+    /// may head for a root outside the limits).
+    pub extremal_attempts: u32,
 }
 
 impl Default for IkOptions {
@@ -104,6 +110,7 @@ impl Default for IkOptions {
             max_newton_step: 0.25,
             min_relative_det: 1e-9,
             extremal: true,
+            extremal_attempts: 8,
         }
     }
 }

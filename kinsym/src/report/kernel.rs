@@ -238,3 +238,65 @@ impl ::kinsym::solve::VelocitySolver<
         self.solve(&q, &xdot).map(::kinsym::__private::nalgebra::SVector::from)
     }
 }
+/// Forward kinematics f(q): the tip position (x, y) in the base plane.
+#[must_use]
+pub fn forward(q: &[f64; 3]) -> [f64; 2] {
+    let [q1, q2, q3] = *q;
+    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123]: [f64; 10];
+    (s1, c1) = q1.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    (s3, c3) = q3.sin_cos();
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    [(c1 + c12) + c123, (s1 + s12) + s123]
+}
+/// The joint limits (lower, upper) in radians (metres for a prismatic joint); a joint
+/// without limits has (−∞, ∞).
+pub const LIMITS: [(f64, f64); 3] = [
+    (f64::NEG_INFINITY, f64::INFINITY),
+    (f64::NEG_INFINITY, f64::INFINITY),
+    (f64::NEG_INFINITY, f64::INFINITY),
+];
+/// This module's kernels, for `kinsym::ik::solve` and `kinsym::ik::pinv_newton`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct IkKernels;
+impl ::kinsym::ik::Kernels<3, 2> for IkKernels {
+    type Task = ::kinsym::ik::PlanarPosition;
+    fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
+        forward(q)
+    }
+    fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
+        jacobian(q)
+    }
+    fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
+        for (o, g) in out.iter_mut().zip(constraint(q)) {
+            *o = g;
+        }
+    }
+    fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        extended_jacobian(q)
+    }
+    fn objective(&self, q: &[f64; 3]) -> f64 {
+        objective(q)
+    }
+    fn limits(&self) -> [(f64, f64); 3] {
+        LIMITS
+    }
+}
+/// Joint angles for `target` (of [`forward`]'s type) from `seed`: Levenberg–Marquardt
+/// onto the target within [`LIMITS`], then Newton with the extended Jacobian onto
+/// G = 0, so that g is extremal on the target's fibre (`extremal` says whether it got
+/// there). Deterministic: the same query gives the same answer. See `kinsym::ik`.
+///
+/// # Errors
+/// A non-finite or non-rigid target, a seed outside the limits, invalid options, or
+/// no configuration within tolerance in the budget (with the best error found).
+pub fn ik(
+    target: &[f64; 2],
+    seed: &[f64; 3],
+    options: &::kinsym::ik::IkOptions,
+) -> ::core::result::Result<::kinsym::ik::IkSolution<3>, ::kinsym::ik::IkError> {
+    ::kinsym::ik::solve(&IkKernels, target, seed, options)
+}
