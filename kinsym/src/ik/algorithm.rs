@@ -15,6 +15,10 @@ type Value<K, const N: usize, const M: usize> = <<K as Kernels<N, M>>::Task as T
 /// out of reach (closest approach: e orthogonal to what the joints can do) from a run stuck
 /// at the limits.
 const STATIONARY: f64 = 1e-3;
+/// How close (radians, to first order) G = 0 must be for phase 2 to stop.
+const G_DISTANCE: f64 = 1e-10;
+/// Gauss–Newton corrections onto the fibre after a phase-2 step.
+const CORRECTIONS: usize = 4;
 /// A phase-2 step this small (radians, every joint) has converged.
 const NEWTON_CONVERGED: f64 = 1e-12;
 
@@ -70,9 +74,16 @@ where
     Ok(query.solution(reached, counts, false))
 }
 
+/// The damping of [`pinv_newton`]'s pseudoinverse, λ in Jᵀ(JJᵀ + λI)⁻¹: singular values of J
+/// well above √λ = 1e-5 are inverted as they are, those below it are damped out, as KDL's
+/// `ChainIkSolverVel_pinv` zeroes singular values below its default eps = 1e-5 (an undamped
+/// inverse fails outright at a singular seed such as the iiwa's straight-up midpoint).
+const PINV_DAMPING: f64 = 1e-10;
+
 /// The KDL-style baseline (`ChainIkSolverPos_NR_JL`): Newton with the pseudoinverse,
-/// q ← clamp(q + J⁺e) with J⁺ = Jᵀ(JJᵀ)⁻¹, from `seed` only (no restarts), until the tolerance,
-/// the iteration budget or the time budget. It does not look for G = 0 (`extremal` is false).
+/// q ← clamp(q + J⁺e) with J⁺ ≈ Jᵀ(JJᵀ + λI)⁻¹ (λ = 1e-10, see `PINV_DAMPING`), from `seed`
+/// only (no restarts), until the tolerance, the iteration budget or the time budget. It does
+/// not look for G = 0 (`extremal` is false).
 pub fn pinv_newton<K, const N: usize, const M: usize>(
     kernels: &K,
     target: &Value<K, N, M>,
@@ -99,7 +110,7 @@ where
         counts.iterations += 1;
         let e = K::Task::error(&current, target);
         let j = kernels.jacobian(&q);
-        let Some(step) = damped_step(&j, &e, 0.0) else {
+        let Some(step) = damped_step(&j, &e, PINV_DAMPING) else {
             return Err(best.error(Budget::Iterations, 0));
         };
         let trial = query.clamp(add(&q, &step, 1.0));
@@ -338,7 +349,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 return false;
             }
             let largest = delta.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            if largest <= NEWTON_CONVERGED {
+            if largest <= NEWTON_CONVERGED || self.on_extremal_set(&f, &je) {
                 // The last correction is below rounding: q is the root.
                 *q = add(q, &delta, 1.0);
                 let norms = K::Task::error_norms(&self.kernels.forward(q), self.target);
@@ -348,10 +359,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let merit = norm_sq(&f);
             let mut next = None;
             for _ in 0..12 {
-                let trial = self.fold(add(q, &delta, scale));
-                if let Some(tf) = self.residual(&trial) {
-                    if norm_sq(&tf) < merit {
-                        next = Some((trial, tf));
+                // A scaled step leaves the fibre by O(step²); Gauss–Newton on the task error
+                // brings it back before ‖F‖ is compared, or the task error, already at the
+                // tolerance, would veto every step long enough to move along the fibre.
+                let trial = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts);
+                if let Some(tf) = trial.and_then(|t| Some((t, self.residual(&t)?))) {
+                    if norm_sq(&tf.1) < merit {
+                        next = Some(tf);
                         break;
                     }
                 }
@@ -364,6 +378,34 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             (*q, f) = (trial, tf);
         }
         false
+    }
+
+    /// Whether every |G_k| is below [`G_DISTANCE`] times ‖∂G_k/∂q‖ (G = 0 lies within about
+    /// that many radians, to first order: a scale-free test, where a small det J_e can keep the
+    /// Newton step above rounding) and the task error is at most 1e-12 in every component.
+    fn on_extremal_set(&self, f: &[f64; N], je: &[[f64; N]; N]) -> bool {
+        let m = M.min(N);
+        f[..m].iter().all(|v| v.abs() <= 1e-12)
+            && f[m..]
+                .iter()
+                .zip(&je[m..])
+                .all(|(g, row)| g.abs() <= G_DISTANCE * norm_sq(row).sqrt())
+    }
+
+    /// `q` moved back onto the fibre of the target: minimum-norm Gauss–Newton steps on the task
+    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component; `None` when
+    /// that fails (a singular J, a non-finite value).
+    fn back_to_fibre(&self, mut q: [f64; N], counts: &mut Counts) -> Option<[f64; N]> {
+        for _ in 0..CORRECTIONS {
+            let e = K::Task::error(&self.kernels.forward(&q), self.target);
+            if e.iter().all(|v| v.abs() <= 1e-12) {
+                return Some(q);
+            }
+            counts.iterations += 1;
+            let step = damped_step(&self.kernels.jacobian(&q), &e, 0.0)?;
+            q = add(&q, &step, 1.0);
+        }
+        q.iter().all(|v| v.is_finite()).then_some(q)
     }
 
     /// `q` with each joint whose range spans a full turn or more moved by whole turns into its
