@@ -238,6 +238,18 @@ fn rows() -> Vec<Row> {
         Row { outputs: &["map"], ..row("map into a file without extension", &["map", "--robot", "planar3r", "--objective", OBJ, "--resolution", "10", "--out", "map"], &[], "--out map: kinsym draws figures as SVG only, so the file name must end in .svg (it has no extension)") },
         Row { outputs: &["plot.PNG"], ..row("simulate plot into a PNG file", &["simulate", "--robot", "planar3r", "--objective", OBJ, "--path", CIRCLE, "--plot", "plot.PNG"], &[], "--plot plot.PNG: kinsym draws figures as SVG only, so the file name must end in .svg (it has '.PNG'); write plot.svg") },
         Row { outputs: &["f/report", "f/report/report.md"], ..row("paper into a file", &["paper", "--out", "f/report"], &[("f", "x")], "--out f/report: f is not a directory") },
+        row("ik target out of reach", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "4,0"], &[], "ik: unreachable: the best configuration found is 1.000e0 m"),
+        row("ik NaN target", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "nan,0"], &[], "--target: 'nan' is not finite"),
+        row("ik NaN seed", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "1,1", "--seed", "0,NaN,0"], &[], "--seed: 'NaN' is not finite"),
+        row("ik seed outside the limits", &["ik", "--robot", "iiwa7", "--objective", "joint_centering", "--target-q", "0,0,0,0,0,0,0", "--seed", "0,3,0,0,0,0,0"], &[], "ik: the seed's joint 2 = 3 lies outside its limits [-2.0943951023931953, 2.0943951023931953]"),
+        row("ik non-rigid target", &["ik", "--robot", "iiwa7", "--objective", "joint_centering", "--target", "1,0.1,0,0.3,0,1,0,0,0,0,1,0.5"], &[], "ik: the target is not a rigid transform: the orthonormality of the rotation is off by 1e-1"),
+        row("ik reflected target", &["ik", "--robot", "iiwa7", "--objective", "joint_centering", "--target", "1,0,0,0.3,0,1,0,0,0,0,-1,0.5"], &[], "the determinant of the rotation is off by 2e0"),
+        row("ik target of the wrong size", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "1,1,1"], &[], "ik: the target has 3 numbers; 2 expected"),
+        row("ik seed of the wrong size", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "1,1", "--seed", "0,1"], &[], "ik: the seed has 2 numbers; one per joint expected"),
+        row("ik without a target", &["ik", "--robot", "planar3r", "--objective", OBJ], &[], "give the target: --target NUMBERS, --target-q Q1,… or --targets FILE.json"),
+        row("ik batch that is not JSON", &["ik", "--robot", "planar3r", "--objective", OBJ, "--targets", "t.json"], &[("t.json", "[[1, 1], ")], "--targets t.json: not JSON"),
+        row("ik batch with a bad target", &["ik", "--robot", "planar3r", "--objective", OBJ, "--targets", "t.json"], &[("t.json", "[[1, 1], [1, 2, 3]]")], "--targets: target 2: the target has 3 numbers; 2 expected"),
+        row("ik zero time limit", &["ik", "--robot", "planar3r", "--objective", OBJ, "--target", "1,1", "--time-limit-ms", "0"], &[], "--time-limit-ms must be finite and positive, got 0"),
     ]
 }
 
