@@ -266,6 +266,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         let mut lambda = f64::NAN;
         let mut reference = cost;
         let mut since = 0;
+        let mut run = 0;
         loop {
             let norms = K::Task::error_norms(&current, self.target);
             if self.within(norms) {
@@ -277,6 +278,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 return Reach::Out(budget);
             }
             counts.iterations += 1;
+            run += 1;
             let j = kernels.jacobian(q);
             let (grad, scale) = gradient(&j, &e);
             if !(scale.is_finite() && scale > 0.0) {
@@ -309,7 +311,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                     since += 1;
                 }
             }
-            if since >= self.options.stall_iterations {
+            if since >= self.options.stall_iterations || run >= self.options.restart_iterations {
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
                 best.offer(norms, stationary);
                 return Reach::Stalled;
@@ -469,9 +471,15 @@ fn check_options(o: &IkOptions) -> Result<(), IkError> {
             reason: "must lie in (0, 1)",
         });
     }
-    if o.max_iterations == 0 || o.stall_iterations == 0 {
+    if o.max_iterations == 0 || o.stall_iterations == 0 || o.restart_iterations == 0 {
         return Err(IkError::InvalidOption {
-            name: if o.max_iterations == 0 { "max_iterations" } else { "stall_iterations" },
+            name: if o.max_iterations == 0 {
+                "max_iterations"
+            } else if o.stall_iterations == 0 {
+                "stall_iterations"
+            } else {
+                "restart_iterations"
+            },
             value: 0.0,
             reason: "must be at least 1",
         });

@@ -83,8 +83,11 @@ pub struct IkOptions {
     pub time_limit: f64,
     /// The budget of phase-1 iterations over all restarts.
     pub max_iterations: u32,
-    /// Phase-1 iterations without a 1 % decrease of the error before a restart.
+    /// Phase-1 iterations without a 2 % decrease of the error before a restart.
     pub stall_iterations: u32,
+    /// Phase-1 iterations of one run before a restart, even while the error decreases (a run
+    /// that crawls is cheaper to restart than to finish).
+    pub restart_iterations: u32,
     /// The budget of phase-2 (Newton on J_e) iterations.
     pub max_newton_iterations: u32,
     /// The largest phase-2 step in any joint, in radians.
@@ -106,6 +109,7 @@ impl Default for IkOptions {
             time_limit: 5e-3,
             max_iterations: 10_000,
             stall_iterations: 12,
+            restart_iterations: 100,
             max_newton_iterations: 60,
             max_newton_step: 0.25,
             min_relative_det: 1e-9,
