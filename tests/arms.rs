@@ -6,9 +6,9 @@
 //! Emika Panda against Craig's modified DH product of Franka's published table, written out
 //! here with nalgebra. Forward kinematics is kinsym's symbolic pose, evaluated on a tape.
 
-use kinsym::eval::{Bindings, Tape};
 use kinsym::expr::Graph;
 use kinsym::kinematics::{Chain, JointKind, Task};
+use kinsym::tape::{Bindings, Tape};
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use std::f64::consts::FRAC_PI_2;
 

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use kinsym::emit::{self, SolverSpec};
-use kinsym::evaluation::Evaluator;
+use kinsym::evaluator::Evaluator;
 use kinsym::Graph;
 use syn::visit::Visit;
 

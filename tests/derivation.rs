@@ -4,7 +4,7 @@
 //! (4.3) = (5.2)–(5.3) for every preset.
 
 use kinsym::derivation::{Derivation, NullSpace};
-use kinsym::evaluation::Evaluator;
+use kinsym::evaluator::Evaluator;
 use kinsym::expr::{ExprId, Graph};
 use kinsym::kinematics::Chain;
 use kinsym::objective::Objective;

@@ -199,7 +199,7 @@ fn printed_entries_evaluate_to_5_4() {
         let expr =
             kinsym::parse::parse(&mut graph, &text).unwrap_or_else(|err| panic!("{text}: {err}"));
         for &(q1, q2) in &[(0.4, 0.7), (-1.2, 2.5)] {
-            let got = kinsym::eval::evaluate(&graph, expr, &[("q1", q1), ("q2", q2)]).unwrap();
+            let got = kinsym::tape::evaluate(&graph, expr, &[("q1", q1), ("q2", q2)]).unwrap();
             let expected = Planar3r::v([q1, q2, q2])[k];
             assert!(
                 (got - expected).abs() < 1e-9 * expected.abs().max(1.0),
@@ -210,7 +210,7 @@ fn printed_entries_evaluate_to_5_4() {
 }
 
 /// Points (q2, q3) where a branch form vanishes: scan q3 for sign changes, then bisect.
-fn sample_branch(form: &kinsym::rational::Form, q2_values: &[f64]) -> Vec<(f64, f64)> {
+fn sample_branch(form: &kinsym::half_angle::Form, q2_values: &[f64]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let f = |q2: f64, q3: f64| form.eval(&[0.0, q2, q3], &[]);
     for &q2 in q2_values {
@@ -255,7 +255,7 @@ fn g_factors_into_three_named_branches_each_vanishing_numerically() {
             let g = Planar3r::g([0.3, q2, q3]);
             // |G| ≤ 6 everywhere; a root located to 1e-15 leaves |G| ≲ 1e-13.
             assert!(g.abs() < 1e-10, "{name}: G({q2}, {q3}) = {g}");
-            let t = kinsym::eval::evaluate(&graph, trig, &[("q2", q2), ("q3", q3)]).unwrap();
+            let t = kinsym::tape::evaluate(&graph, trig, &[("q2", q2), ("q3", q3)]).unwrap();
             assert!(t.abs() < 1e-10, "{name}: trig form {} = {t}", info.trig);
         }
     }

@@ -6,7 +6,7 @@
 
 use kinsym::derivation::{Derivation, DerivationError};
 use kinsym::emit::Kernels;
-use kinsym::evaluation::Evaluator;
+use kinsym::evaluator::Evaluator;
 use kinsym::expr::Graph;
 use kinsym::kinematics::{Chain, Task};
 use kinsym::objective::Objective;

@@ -487,7 +487,12 @@ fn derive_output_stays_bounded_for_nested_functions() {
     }
     let mut g = Graph::new();
     let d = derivation(&mut g, "planar3r", &objective).unwrap();
-    let text = kinsym::show::derivation(&mut g, &d, "planar3r", kinsym::show::Format::Text);
+    let text = kinsym::derivation::show::derivation(
+        &mut g,
+        &d,
+        "planar3r",
+        kinsym::derivation::show::Format::Text,
+    );
     assert!(text.len() < 2_000_000, "{} bytes", text.len());
     assert!(text.contains("prints as more than"), "the large rows say why");
     // The small rows are still closed forms.

@@ -2,9 +2,9 @@
 //! its input and idempotent, derivatives agree with finite differences, and the plain printer
 //! round-trips through the parser.
 
-use kinsym::eval::{Bindings, Tape};
 use kinsym::expr::{ExprId, Graph};
 use kinsym::number::Rational;
+use kinsym::tape::{Bindings, Tape};
 use kinsym::{parse, print, simplify};
 use proptest::prelude::*;
 

@@ -3,7 +3,7 @@
 //! A revolute joint that turns continuously accumulates turns, so q can be any real number,
 //! while sin and cos only see q modulo 2π. Forming sums such as q1 + q2 at |q1| = 1e12 loses the
 //! digits of q2 (an f64 near 1e12 is spaced 1.2e-4 apart), so the interpreter reduces each
-//! angle *before* it enters a trigonometric sum ([`crate::eval::Tape`]), and the numeric laws
+//! angle *before* it enters a trigonometric sum ([`crate::tape::Tape`]), and the numeric laws
 //! difference at the reduced angle. [`wrap`] is that reduction, with one documented range,
 //! (−π, π]; [`distance`] is the angular distance built on it.
 

@@ -111,8 +111,8 @@ mod tests {
         let dxdy = diff(&mut g, dy, vars[0]);
         let at = [("x", 0.4), ("y", -1.3)];
         let (a, b) = (
-            crate::eval::evaluate(&g, entry, &at).unwrap(),
-            crate::eval::evaluate(&g, dxdy, &at).unwrap(),
+            crate::tape::evaluate(&g, entry, &at).unwrap(),
+            crate::tape::evaluate(&g, dxdy, &at).unwrap(),
         );
         assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
     }
@@ -133,9 +133,9 @@ mod tests {
             }
             let forward = diff(&mut g, e, v);
             let program_free =
-                crate::eval::evaluate(&g, entry, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
+                crate::tape::evaluate(&g, entry, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
             let reference =
-                crate::eval::evaluate(&g, forward, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
+                crate::tape::evaluate(&g, forward, &[("x", 0.3), ("y", -0.7), ("z", 1.1)]);
             let (a, b) = (program_free.unwrap(), reference.unwrap());
             assert!((a - b).abs() < 1e-13 * (1.0 + b.abs()), "∂/∂{i}: {a} vs {b}");
         }
@@ -172,7 +172,7 @@ pub struct SharedGradient {
 /// cost is a small multiple of the size of `e`, whatever the number of variables, where
 /// [`diff`] costs about that size per variable. Each adjoint is bound to a fresh symbol
 /// (`__adj…`) so that every term it feeds shares it; lower the result with
-/// [`crate::cse::lower_with_lets`]. For any other use, [`diff`] gives plain expressions.
+/// [`crate::lower::lower_with_lets`]. For any other use, [`diff`] gives plain expressions.
 pub fn gradient_shared(graph: &mut Graph, e: ExprId, vars: &[SymbolId]) -> SharedGradient {
     gradient_through_lets(graph, e, vars, &[])
 }

@@ -10,7 +10,7 @@
     feature = "symbolic",
     doc = "\n\nThe crate is layered; each module uses only those listed before it in
 ARCHITECTURE.md's codemap (a test checks it), from [`number`] (exact rationals), [`expr`] (the
-hash-consed expression DAG), [`mod@diff`] (derivatives), [`eval`] (the floating-point
+hash-consed expression DAG), [`mod@diff`] (derivatives), [`tape`] (the floating-point
 interpreter), [`parse`] (text to expressions), [`poly`] (exact polynomials), [`simplify`] (the
 canonical trigonometric normal form and the display form) and [`mod@print`] up to
 [`derivation`], [`problem`], [`poles`], [`solve`], [`trajectory`] and [`emit`].\n\n"
@@ -31,7 +31,7 @@ extern crate self as kinsym;
 
 pub mod angle;
 #[cfg(feature = "symbolic")]
-pub mod cse;
+pub mod atomic_write;
 #[cfg(feature = "symbolic")]
 pub mod derivation;
 #[cfg(feature = "symbolic")]
@@ -41,14 +41,16 @@ pub mod diff;
 #[cfg(feature = "symbolic")]
 pub mod emit;
 #[cfg(feature = "symbolic")]
-pub mod eval;
-#[cfg(feature = "symbolic")]
-pub mod evaluation;
+pub mod evaluator;
 #[cfg(feature = "symbolic")]
 pub mod expr;
+#[cfg(feature = "symbolic")]
+pub mod half_angle;
 pub mod ik;
 #[cfg(feature = "symbolic")]
 pub mod kinematics;
+#[cfg(feature = "symbolic")]
+pub mod lower;
 #[cfg(feature = "cli")]
 pub mod map;
 #[cfg(feature = "symbolic")]
@@ -57,8 +59,6 @@ pub mod matrix;
 pub mod number;
 #[cfg(feature = "symbolic")]
 pub mod objective;
-#[cfg(feature = "symbolic")]
-pub mod output;
 #[cfg(feature = "symbolic")]
 pub mod parse;
 #[cfg(feature = "cli")]
@@ -71,17 +71,23 @@ pub mod poly;
 pub mod print;
 #[cfg(feature = "symbolic")]
 pub mod problem;
-#[cfg(feature = "symbolic")]
-pub mod rational;
 #[cfg(feature = "cli")]
 pub mod report;
-#[cfg(feature = "symbolic")]
-pub mod show;
 #[cfg(feature = "symbolic")]
 pub mod simplify;
 pub mod solve;
 #[cfg(feature = "symbolic")]
+pub mod tape;
+#[cfg(feature = "symbolic")]
 pub mod trajectory;
+
+// The modules' former names, kept for one release so that code written against them builds.
+#[cfg(feature = "symbolic")]
+#[doc(hidden)]
+pub use crate::{
+    atomic_write as output, derivation::show, evaluator as evaluation, half_angle as rational,
+    lower as cse, tape as eval,
+};
 
 #[cfg(feature = "symbolic")]
 pub use diff::diff;
@@ -98,5 +104,6 @@ pub use solve::{Derived, SolverOf};
 /// Re-exports for generated code, which spells every path out from `::kinsym`. Not public API.
 #[doc(hidden)]
 pub mod __private {
+
     pub use nalgebra;
 }

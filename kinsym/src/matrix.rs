@@ -281,7 +281,7 @@ fn cholesky(graph: &mut Graph, a: &[Vec<ExprId>]) -> (Vec<Vec<ExprId>>, Vec<Expr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::{Bindings, Tape};
+    use crate::tape::{Bindings, Tape};
 
     fn symbolic_matrix(g: &mut Graph, n: usize, m: usize) -> Vec<Vec<ExprId>> {
         (0..n).map(|i| (0..m).map(|j| g.symbol(&format!("a{i}_{j}"))).collect()).collect()

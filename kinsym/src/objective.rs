@@ -422,9 +422,9 @@ mod tests {
             .unwrap()
             .build(&mut g, &model, &mut minors)
             .unwrap();
-        let at_mid = crate::eval::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 1.0)]);
+        let at_mid = crate::tape::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 1.0)]);
         assert_eq!(at_mid, Ok(0.0));
-        let off = crate::eval::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 3.0)]);
+        let off = crate::tape::evaluate(&g, centering, &[("q1", 1.35e308), ("q2", 3.0)]);
         assert_eq!(off, Ok(-4.0));
     }
 

@@ -733,7 +733,7 @@ impl<'t> Parser<'_, 't, '_> {
         let id = result.map_err(|e| self.graph_error(e, span.clone()))?;
         // A call on constants alone must have a real value: otherwise it would print as a
         // formula (`√(−1)`) and turn every later evaluation into NaN.
-        if let Ok(value) = crate::eval::evaluate(self.graph, id, &[]) {
+        if let Ok(value) = crate::tape::evaluate(self.graph, id, &[]) {
             if !value.is_finite() {
                 let text = self.lexer.text.get(span.clone()).unwrap_or(name).to_owned();
                 return Err(self.error(ParseErrorKind::Undefined(text), span));

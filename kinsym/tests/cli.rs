@@ -116,8 +116,8 @@ fn derive_applies_param_values() {
             for q in [[0.3, 0.7, -0.4], [1.1, -2.0, 0.25], [-0.6, 0.1, 2.9]] {
                 let at = [("q1", q[0]), ("q2", q[1]), ("q3", q[2])];
                 let (vs, vl) = (
-                    kinsym::eval::evaluate(&g, s, &at).unwrap(),
-                    kinsym::eval::evaluate(&g, l, &at).unwrap(),
+                    kinsym::tape::evaluate(&g, s, &at).unwrap(),
+                    kinsym::tape::evaluate(&g, l, &at).unwrap(),
                 );
                 // Sums of a few O(1) products: agreement to rounding.
                 assert!(

@@ -17,7 +17,7 @@ use std::fmt;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::cse::{OpCount, Program};
+use crate::lower::{OpCount, Program};
 
 /// How q̇ is solved from J_e.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -354,7 +354,7 @@ mod tests {
         let (chain, task) = Chain::preset(&mut g, "planar:1e6,1,1e-6").unwrap();
         let k = kernels(&mut g, chain, task, "sin_sq(2,3)");
         let qdot = k.qdot.run(&[&[0.3, 0.7, -0.4], &[0.1, -0.2]]);
-        let expected = crate::evaluation::BADLY_SCALED_QDOT;
+        let expected = crate::evaluator::BADLY_SCALED_QDOT;
         let scale = expected.iter().fold(0.0f64, |s, x| s.max(x.abs()));
         for (a, b) in qdot.iter().zip(expected) {
             assert!((a - b).abs() <= 1e-12 * scale, "{qdot:?}");

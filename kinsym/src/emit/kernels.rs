@@ -5,10 +5,10 @@
 //! emission's own lives here: which forms are candidates, how their cost is weighed, and the
 //! rational content divided out of ∂G/∂q's rows before the solve.
 
-use crate::cse::{self, Input, OpCount, Program};
 use crate::derivation::Derivation;
 use crate::expr::{ExprId, Graph, Node, SymbolId};
 use crate::kinematics::Task;
+use crate::lower::{self, Input, OpCount, Program};
 use crate::matrix;
 use crate::number::Rational;
 
@@ -114,7 +114,7 @@ fn cheaper_entries(
     inputs: &[Input],
     entries: &[ExprId],
 ) -> Result<(Vec<ExprId>, Program), EmitError> {
-    let raw = cse::lower(graph, inputs.to_vec(), entries)?;
+    let raw = lower::lower(graph, inputs.to_vec(), entries)?;
     // Display forms are worth trying only while the expansion stays small.
     const TIDY_TERMS: usize = 400;
     let tidy: Option<Vec<ExprId>> = entries
@@ -122,7 +122,7 @@ fn cheaper_entries(
         .map(|&e| crate::simplify::display_with_limit(graph, e, TIDY_TERMS).ok())
         .collect();
     if let Some(tidy) = tidy {
-        let p = cse::lower(graph, inputs.to_vec(), &tidy)?;
+        let p = lower::lower(graph, inputs.to_vec(), &tidy)?;
         if cost(&p) < cost(&raw) {
             return Ok((tidy, p));
         }
@@ -272,7 +272,7 @@ fn candidates(
     let dg: Vec<Vec<ExprId>> = gradient.entries.chunks(n).map(<[ExprId]>::to_vec).collect();
     let je: Vec<Vec<ExprId>> = s.jac.iter().chain(&dg).cloned().collect();
     let je_flat: Vec<ExprId> = je.iter().flatten().copied().collect();
-    let je_program = cse::lower_with_lets(graph, vec![s.q.clone()], lets, &je_flat)?;
+    let je_program = lower::lower_with_lets(graph, vec![s.q.clone()], lets, &je_flat)?;
     let (dg_q, content) = divide_contents(graph, &dg);
     let je_q: Vec<Vec<ExprId>> = s.jac.iter().chain(&dg_q).cloned().collect();
     // det J_e: for r = 1 it is (−1)^(n+1) ∂G·n_J (Prop. 4.2), otherwise by minors.
@@ -304,7 +304,7 @@ fn candidates(
         outputs.push(det);
         outputs.push(bound);
         let inputs = vec![s.q.clone(), s.xd.clone()];
-        let program = cse::lower_with_lets(graph, inputs, lets, &outputs)?;
+        let program = lower::lower_with_lets(graph, inputs, lets, &outputs)?;
         built.push(choice::Built { form, gradient: gradient.form, program });
     }
     Ok((je_program, built))
@@ -366,8 +366,12 @@ impl Kernels {
         let forward_exprs = forward_outputs(graph, d)?;
         let (_, forward) = cheaper_entries(graph, &qs, &forward_exprs)?;
         let (_, mut constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
-        let shared_constraint =
-            cse::lower_with_lets(graph, qs.to_vec(), &grads.shared_lets, &grads.shared_constraint)?;
+        let shared_constraint = lower::lower_with_lets(
+            graph,
+            qs.to_vec(),
+            &grads.shared_lets,
+            &grads.shared_constraint,
+        )?;
         if cost(&shared_constraint) < cost(&constraint) {
             constraint = shared_constraint;
         }
@@ -393,6 +397,6 @@ impl Kernels {
     pub(super) fn qdot_core(&self) -> Program {
         let mut p = self.qdot.clone();
         p.outputs.pop();
-        cse::compact(p)
+        lower::compact(p)
     }
 }

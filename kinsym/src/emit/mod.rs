@@ -1,7 +1,7 @@
 //! Code generation: a derivation as a formatted, branch-free Rust module.
 //!
 //! [`Kernels`] lowers the quantities a solver needs to straight-line programs
-//! ([`crate::cse`]): J, g, G, J_e, det J_e, and q̇ = J_e⁻¹[ẋ; 0] — by Cramer's rule (the
+//! ([`crate::lower`]): J, g, G, J_e, det J_e, and q̇ = J_e⁻¹[ẋ; 0] — by Cramer's rule (the
 //! cofactors of J_e's task rows) or, for r = 1, by the generalised-inverse form (5.2)–(5.3), with ∂G/∂q
 //! taken forward, by a reverse sweep, or by a second sweep through the shared adjoints of ∇g —
 //! so that the hot function is a fixed sequence of arithmetic with one `sin_cos` per joint.
@@ -43,9 +43,9 @@ pub use write::write_solvers;
 /// N_i = Σ_{j<m} ẋ_j·C_ji, then q̇_i = N_i / det J_e.
 pub use crate::matrix::cramer_numerators;
 
-use crate::cse;
 use crate::derivation::DerivationError;
 use crate::kinematics::KinematicsError;
+use crate::lower;
 use crate::objective::ObjectiveError;
 use crate::problem::ProblemError;
 
@@ -64,7 +64,7 @@ pub enum EmitError {
     Derivation(#[from] DerivationError),
     /// An expression uses a symbol without a value (a symbolic link length).
     #[error(transparent)]
-    Lower(#[from] cse::LowerError),
+    Lower(#[from] lower::LowerError),
     /// The solver name is not a Rust identifier.
     #[error("solver name '{0}' is not a Rust identifier")]
     Name(String),

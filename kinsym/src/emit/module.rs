@@ -7,11 +7,11 @@ use std::fmt::Write as _;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-use crate::cse::{OpCount, Program};
 use crate::derivation::Derivation;
 use crate::expr::Graph;
 use crate::kinematics::error::Line;
 use crate::kinematics::Task;
+use crate::lower::{OpCount, Program};
 
 use super::{choice, rust, EmitError, Kernels};
 

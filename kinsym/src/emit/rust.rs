@@ -18,8 +18,8 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use rustc_hash::FxHashSet;
 
-use crate::cse::{Instr, Operand, Program};
 use crate::expr::Func;
+use crate::lower::{Instr, Operand, Program};
 
 /// The tokens of the program's body, and the expressions of its outputs.
 pub(crate) struct Body {

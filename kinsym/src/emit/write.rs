@@ -59,7 +59,7 @@ fn write_solvers_tracked(
         let target = out_dir.join(format!("{}.rs", spec.name));
         let unchanged = std::fs::read_to_string(&target).is_ok_and(|old| old == source);
         if !unchanged {
-            crate::output::write_whole(&target, source.as_bytes()).map_err(io(&target))?;
+            crate::atomic_write::write_whole(&target, source.as_bytes()).map_err(io(&target))?;
         }
         names.push(spec.name);
     }

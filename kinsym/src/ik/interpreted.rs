@@ -5,10 +5,10 @@
 use super::task::{Orientation, PlanarPose, PlanarPosition, Pose, Position, TaskSpace};
 use super::Kernels;
 use crate::derivation::Derivation;
-use crate::eval::EvalError;
 use crate::expr::{ExprId, Graph};
 use crate::kinematics::Task;
 use crate::solve::TapeFunction;
+use crate::tape::EvalError;
 
 /// A task space whose values the interpreter can build from the tip pose and f.
 pub trait FromTape<const M: usize>: TaskSpace<M> {

@@ -8,10 +8,10 @@
 //! those exact values, so that `cos(π/2)` entries fold to exact zeros. Parameters given as text
 //! (`"r1"`, `"-pi/2"`) go through the expression parser, with the joint angles `q1 …` reserved.
 
-use crate::eval;
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::number::Rational;
 use crate::parse::{self, ParseError, ParseErrorKind, Resolution};
+use crate::tape;
 
 /// How close a URDF value must be to 0, ±1 or a multiple of π/2 to be snapped to it.
 const SNAP_TOLERANCE: f64 = 1e-12;
@@ -103,7 +103,7 @@ pub(crate) fn constant_value(graph: &Graph, e: ExprId) -> Result<f64, String> {
     if let Some(&sym) = graph.free_symbols(&[e]).iter().find(|&&s| s != SymbolId::PI) {
         return Err(graph.symbol_name(sym).to_owned());
     }
-    let value = eval::Tape::new(graph, &[e]).eval(&eval::Bindings::new(graph));
+    let value = tape::Tape::new(graph, &[e]).eval(&tape::Bindings::new(graph));
     Ok(value.first().copied().unwrap_or(f64::NAN))
 }
 

@@ -5,8 +5,8 @@
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use super::{Task, TaskModel};
-use crate::eval::{Bindings, Tape};
 use crate::expr::{ExprId, Graph};
+use crate::tape::{Bindings, Tape};
 
 /// xorshift64*: small, seeded, good enough to spread test configurations.
 pub(crate) struct Rng(u64);

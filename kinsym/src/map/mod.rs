@@ -43,7 +43,7 @@ use numeric::Numeric;
 use slice::slice_map;
 use workspace::workspace_map;
 
-use crate::rational::Form;
+use crate::half_angle::Form;
 
 /// Why a map could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,8 +1,8 @@
 //! Numeric evaluation of the derived quantities: one tape per set of expressions, with the robot's parameter values bound.
 
 use crate::derivation::Derivation;
-use crate::eval::{Bindings, Tape};
 use crate::expr::{ExprId, Graph, SymbolId};
+use crate::tape::{Bindings, Tape};
 
 use super::*;
 

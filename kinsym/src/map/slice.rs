@@ -6,8 +6,8 @@ use rayon::prelude::*;
 
 use crate::derivation::Derivation;
 use crate::expr::Graph;
+use crate::half_angle::Form;
 use crate::poles::{Analysis, Kind};
-use crate::rational::Form;
 
 use super::*;
 

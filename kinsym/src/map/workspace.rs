@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::derivation::Derivation;
 use crate::expr::Graph;
-use crate::rational::Form;
+use crate::half_angle::Form;
 
 use std::ops::{Add, Div, Mul, Sub};
 

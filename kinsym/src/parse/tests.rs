@@ -1,7 +1,7 @@
 //! Tests of the parser: precedence, names, numbers, errors with their spans.
 
 use super::*;
-use crate::eval::evaluate;
+use crate::tape::evaluate;
 use proptest::prelude::*;
 
 #[track_caller]

@@ -2,10 +2,10 @@
 //! denominator of (5.4), the branches of G = 0, crossings and the Example 5.1 comparison.
 
 use crate::expr::{ExprId, Graph, SymbolId};
+use crate::half_angle::{Form, HalfAngle, HalfAngleFn, Relation};
 use crate::kinematics::Task;
 use crate::number::Rational;
 use crate::poly::Poly;
-use crate::rational::{Form, HalfAngle, HalfAngleFn, Relation};
 
 /// An irreducible factor over Q of something in half-angle tangents.
 #[derive(Clone, Debug, PartialEq, Eq)]

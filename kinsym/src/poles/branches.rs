@@ -3,9 +3,9 @@
 //! `P (degree d)`.
 
 use crate::expr::Graph;
+use crate::half_angle::{HalfAngle, HalfAngleFn};
 use crate::number::Rational;
 use crate::poly::Poly;
-use crate::rational::{HalfAngle, HalfAngleFn};
 
 use super::analysis::{Branch, FactorPoly};
 use super::trig_factor::numerator_factors;

@@ -5,8 +5,8 @@
 //! torus refined by Newton's method.
 
 use crate::expr::{Graph, SymbolId};
+use crate::half_angle::{Form, HalfAngle, HalfAngleFn, Relation};
 use crate::poly::{self, Poly};
-use crate::rational::{Form, HalfAngle, HalfAngleFn, Relation};
 
 use super::analysis::{Branch, Crossing, OnRelation};
 use super::restrict::RelationSubst;

@@ -1,8 +1,8 @@
 //! The third pass: (5.4) as half-angle functions. With `J⁺ = Jᵀ adj(JJᵀ)/det(JJᵀ)`, entry b of
 //! (5.4) is `N_b / (det JJᵀ · ∂G/∂q·n_J)` with `N = ∂G/∂q · Jᵀ · adj(JJᵀ)`.
 
+use crate::half_angle::{HalfAngleFn, RationalError};
 use crate::number::Rational;
-use crate::rational::{HalfAngleFn, RationalError};
 
 use super::half_angle::HalfAngleInputs;
 use super::PolesError;

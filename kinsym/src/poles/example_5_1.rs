@@ -3,10 +3,10 @@
 
 use crate::derivation::Derivation;
 use crate::expr::{ExprId, Graph, SymbolId};
+use crate::half_angle::{HalfAngle, HalfAngleFn};
 use crate::kinematics::Task;
 use crate::number::Rational;
 use crate::poly::factor;
-use crate::rational::{HalfAngle, HalfAngleFn};
 
 use super::analysis::{
     Comparison, DenominatorFactor, FactorInfo, FactorPoly, OnRelation, RealZeros,

@@ -2,9 +2,9 @@
 //! canonical order in which factors are listed.
 
 use crate::expr::Graph;
+use crate::half_angle::HalfAngle;
 use crate::poly::Poly;
 use crate::print;
-use crate::rational::HalfAngle;
 
 use super::analysis::{FactorInfo, FactorPoly};
 

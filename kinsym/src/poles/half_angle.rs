@@ -1,7 +1,7 @@
 //! The second pass: the restricted quantities as rational functions of the half-angle tangents
-//! tᵢ = tan(qᵢ/2) (see [`crate::rational`]).
+//! tᵢ = tan(qᵢ/2) (see [`crate::half_angle`]).
 
-use crate::rational::{Converter, HalfAngle, HalfAngleFn, RationalError};
+use crate::half_angle::{Converter, HalfAngle, HalfAngleFn, RationalError};
 
 use super::restrict::Restricted;
 use super::PolesError;

@@ -5,7 +5,7 @@
 //! `v = (∂G/∂q · J⁺ẋ)/(∂G/∂q · n_J)`. The row vector (5.4) `(∂G/∂q · J⁺)/(∂G/∂q · n_J)` with
 //! `J⁺ = Jᵀ adj(JJᵀ)/det(JJᵀ)` is a vector of rational functions of the angles; its poles are
 //! the singularities that matter. [`analyse`] computes, in half-angle tangents (see
-//! [`crate::rational`]):
+//! [`crate::half_angle`]):
 //! - each entry `N_k / (det JJᵀ · ∂G/∂q·n_J)` in lowest terms: the two denominator pieces are
 //!   factored into irreducibles over Q (with the factor `cos(qᵢ/2)` for the root `qᵢ = π`), and
 //!   each factor's multiplicity in the numerators is found by exact trial division, so no
@@ -54,8 +54,8 @@ pub use trig_factor::{factor_trig, TrigFactors};
 
 use crate::derivation::{Derivation, NullSpace};
 use crate::expr::Graph;
+use crate::half_angle::RationalError;
 use crate::number::Rational;
-use crate::rational::RationalError;
 
 /// The default bound on the number of terms of the half-angle polynomials.
 pub const DEFAULT_TERM_LIMIT: usize = 60_000;

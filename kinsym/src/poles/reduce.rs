@@ -6,9 +6,9 @@
 //! has cancelled.
 
 use crate::expr::Graph;
+use crate::half_angle::{HalfAngle, HalfAngleFn};
 use crate::number::Rational;
 use crate::poly::{self, factor, Poly};
-use crate::rational::{HalfAngle, HalfAngleFn};
 
 use super::analysis::{DenominatorFactor, Entry, FactorInfo, FactorPoly, Kind, RealZeros, Root};
 use super::eq54::Eq54;

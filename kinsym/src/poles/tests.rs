@@ -2,12 +2,12 @@
 //! of the original expressions (the tape), hand-derived factors and known angles.
 
 use crate::derivation::{Derivation, NullSpace};
-use crate::eval::{evaluate, Tape};
 use crate::expr::{ExprId, Graph};
+use crate::half_angle::Form;
 use crate::kinematics::Chain;
 use crate::objective::Objective;
 use crate::poly::Poly;
-use crate::rational::Form;
+use crate::tape::{evaluate, Tape};
 
 use super::analysis::{FactorPoly, Kind};
 use super::{branches, crossings, eq54, half_angle, reduce, restrict, zeros, Options};
@@ -94,7 +94,7 @@ fn eq54_pieces_give_the_row_vector_computed_numerically() {
     roots.extend(&nj);
     let v = Tape::new(&g, &roots);
     let bindings =
-        ["q1", "q2", "q3"].iter().zip(q).fold(crate::eval::Bindings::new(&g), |b, (n, x)| {
+        ["q1", "q2", "q3"].iter().zip(q).fold(crate::tape::Bindings::new(&g), |b, (n, x)| {
             b.with(g.find_symbol(n).expect("joint"), x)
         });
     let x = v.eval(&bindings);

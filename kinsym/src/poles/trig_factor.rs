@@ -2,9 +2,9 @@
 //! det J_h; [`super::branches`] for G).
 
 use crate::expr::{ExprId, Graph, SymbolId};
+use crate::half_angle::{Converter, HalfAngle, HalfAngleFn};
 use crate::number::Rational;
 use crate::poly::factor;
-use crate::rational::{Converter, HalfAngle, HalfAngleFn};
 
 use super::analysis::{FactorInfo, FactorPoly};
 use super::factors::factor_info;

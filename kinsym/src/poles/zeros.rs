@@ -2,9 +2,9 @@
 //! half-angle tangent, q = π from the degree drop), and a witness point on a factor in several.
 
 use crate::expr::Graph;
+use crate::half_angle::{Form, HalfAngle};
 use crate::number::Rational;
 use crate::poly::{self, UPoly};
-use crate::rational::{Form, HalfAngle};
 
 use super::analysis::{FactorPoly, RealZeros};
 

@@ -134,7 +134,7 @@ mod roundtrip {
     /// Whether some symbol-free subexpression of `e` evaluates to a non-finite value.
     fn has_undefined_constant(g: &Graph, e: ExprId) -> bool {
         use crate::expr::Node;
-        if crate::eval::evaluate(g, e, &[]).is_ok_and(|v| !v.is_finite()) {
+        if crate::tape::evaluate(g, e, &[]).is_ok_and(|v| !v.is_finite()) {
             return true;
         }
         match g.node(e) {

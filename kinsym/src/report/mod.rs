@@ -137,7 +137,7 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     // Only now, with every section computed, is the directory touched; the files are written
     // as one set, so a failure leaves the previous report (or nothing) in place.
     std::fs::create_dir_all(out).map_err(io(out))?;
-    crate::output::write_all_whole(&files).map_err(|(path, e)| io(&path)(e))?;
+    crate::atomic_write::write_all_whole(&files).map_err(|(path, e)| io(&path)(e))?;
     summary.markdown = md;
     summary.html = html;
     summary.findings = secs.iter().flat_map(|s| s.findings.iter().cloned()).collect();

@@ -15,9 +15,9 @@ use super::{
     DEFAULT_SINGULAR_RATIO,
 };
 use crate::derivation::Derivation;
-use crate::eval::EvalError;
 use crate::expr::{ExprId, Graph};
 use crate::objective::Sense;
+use crate::tape::EvalError;
 
 /// A velocity law, by its command-line name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -275,7 +275,7 @@ mod tests {
     fn badly_scaled_arms_keep_the_symbolic_laws_accurate() {
         let (g, d) = derivation("planar:1e6,1,1e-6", "sin_sq(2,3)");
         let laws = Laws::new(&g, &d, &[]).unwrap();
-        let expected = crate::evaluation::BADLY_SCALED_QDOT;
+        let expected = crate::evaluator::BADLY_SCALED_QDOT;
         let scale = expected.iter().fold(0.0f64, |s, x| s.max(x.abs()));
         for law in [Law::ExtendedJacobian, Law::GeneralizedInverse] {
             let solver = laws.build(law, &LawSettings::default()).unwrap();

@@ -1,5 +1,5 @@
 //! The laws on dense dynamic matrices whose entries were computed elsewhere (by the
-//! [`crate::evaluation::Evaluator`] for `kinsym eval`): (4.3), the pseudoinverse and
+//! [`crate::evaluator::Evaluator`] for `kinsym eval`): (4.3), the pseudoinverse and
 //! (5.2)–(5.3) generalised to r ≥ 1. Every law returns an error instead of a non-finite
 //! velocity.
 

@@ -13,7 +13,7 @@
 //! - [`ExtendedJacobianNumeric`] (4.3) with J and ∂G/∂q by finite differences of closures for f
 //!   and g: the baseline the generated solvers are benchmarked against;
 //! - [`ExtendedJacobian`] (4.3) and [`GeneralizedInverse`] (5.2)–(5.3) on the symbolic
-//!   derivation, through an [`crate::evaluation::Evaluator`].
+//!   derivation, through an [`crate::evaluator::Evaluator`].
 //!
 //! None of the numeric laws touches the symbolic engine at run time: they see the robot only
 //! through a [`TaskFunction`] (forward kinematics as a closure, or a [`TapeKinematics`]

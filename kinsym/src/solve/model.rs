@@ -4,7 +4,7 @@
 //! [`crate::trajectory::initial_configuration`].
 //!
 //! Implemented by [`super::SymbolicModel`] (the derivation through an
-//! [`crate::evaluation::Evaluator`]) and by [`super::ExtendedJacobianNumeric`] (finite
+//! [`crate::evaluator::Evaluator`]) and by [`super::ExtendedJacobianNumeric`] (finite
 //! differences of closures). It works on `Dyn` vectors: it is the engine's interface, not a
 //! hot path.
 

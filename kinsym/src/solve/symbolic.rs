@@ -1,7 +1,7 @@
 //! The laws on the symbolic derivation: (4.3) and its generalised-inverse form (5.2)–(5.3),
 //! with J, n_J or Z, G, ∂G/∂q and det J_e evaluated from their expressions, so that no
 //! derivative is approximated. [`SymbolicModel`] compiles them once onto one tape (shared
-//! subexpressions evaluated once per point, as in [`crate::evaluation::Evaluator`], but
+//! subexpressions evaluated once per point, as in [`crate::evaluator::Evaluator`], but
 //! without computing every law's q̇ at each call), adds the tip pose for the trajectory
 //! engine, and is shared by the laws built from it.
 //!
@@ -22,8 +22,8 @@ use super::{
     DEFAULT_SINGULAR_RATIO,
 };
 use crate::derivation::Derivation;
-use crate::eval::EvalError;
 use crate::expr::{ExprId, Graph};
+use crate::tape::EvalError;
 
 /// The derivation's quantities compiled to one tape.
 #[derive(Clone, Debug)]

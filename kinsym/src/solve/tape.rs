@@ -13,9 +13,9 @@ use nalgebra::{DVector, Dyn, Matrix3, OMatrix, Vector3};
 
 use super::task::{pose_jacobian, vector_jacobian};
 use super::{ObjectiveFunction, SolveError, TaskFunction, TaskKind, TaskPoint};
-use crate::eval::{Bindings, EvalError, Tape};
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::kinematics::TaskModel;
+use crate::tape::{Bindings, EvalError, Tape};
 
 /// Expressions of a graph as a numeric function of the joints.
 #[derive(Debug)]

@@ -14,9 +14,9 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use kinsym::derivation::show;
 use kinsym::diagnostic;
-use kinsym::evaluation::Evaluator;
-use kinsym::show;
+use kinsym::evaluator::Evaluator;
 use kinsym::Graph;
 
 mod ik;

@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::Path;
 
-use kinsym::output::{check_replaceable, parent_of, write_whole};
+use kinsym::atomic_write::{check_replaceable, parent_of, write_whole};
 
 use anyhow::{bail, Context as _, Result};
 
@@ -87,7 +87,7 @@ pub fn check_directory(dir: &Path, flag: &str) -> Result<()> {
     probe_directory(&existing, flag, dir)
 }
 
-/// Writes `bytes` to `path` whole (see [`kinsym::output::write_whole`]): a failure leaves
+/// Writes `bytes` to `path` whole (see [`kinsym::atomic_write::write_whole`]): a failure leaves
 /// neither a partial `path` nor a temporary file.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     write_whole(path, bytes).with_context(|| format!("cannot write {}", path.display()))

@@ -71,7 +71,7 @@ pub fn parse_params(
     roots.extend(d.model.position);
     roots.extend(d.model.rotation.iter().flatten());
     roots.push(d.g);
-    let tape = kinsym::eval::Tape::new(graph, &roots);
+    let tape = kinsym::tape::Tape::new(graph, &roots);
     let known: Vec<&str> = tape
         .symbols()
         .iter()

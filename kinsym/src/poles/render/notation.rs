@@ -3,9 +3,9 @@
 //! multiples of π.
 
 use crate::expr::Graph;
+use crate::half_angle::{Form, HalfAngle, HalfAngleFn};
 use crate::number::Rational;
 use crate::print;
-use crate::rational::{Form, HalfAngle, HalfAngleFn};
 
 use super::super::analysis::{FactorInfo, FactorPoly};
 
@@ -93,7 +93,7 @@ fn power_text(trig: &str, k: u32) -> String {
 }
 
 /// The numerator of an entry in trigonometric form, times `factor`, with the degrees that make
-/// the ratio of forms equal the entry (see the module docs of `rational`).
+/// the ratio of forms equal the entry (see the module docs of `half_angle`).
 pub(in crate::poles) fn entry_numerator(
     graph: &mut Graph,
     vars: &HalfAngle,

@@ -25,6 +25,8 @@ use crate::kinematics::{Line, TaskModel};
 use crate::matrix::{self, Minors};
 use crate::objective::{self, Objective, ObjectiveError};
 
+pub mod show;
+
 /// Why a derivation could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -174,7 +176,7 @@ const ZERO_TEST_TERMS: usize = 20_000;
 /// values, angles and parameters alike in [0.3, 2.3) (away from 0 and from ±π); samples with a
 /// non-finite value are left out. Deterministic, so every verdict built on it is reproducible.
 fn zero_test_samples(graph: &Graph, roots: &[ExprId]) -> Vec<Vec<f64>> {
-    let tape = crate::eval::Tape::new(graph, roots);
+    let tape = crate::tape::Tape::new(graph, roots);
     // A fixed linear congruential sequence: reproducible pseudo-random values.
     let mut state: u64 = 0x853c_49e6_748f_ea9b;
     let mut next = move || {
@@ -184,7 +186,7 @@ fn zero_test_samples(graph: &Graph, roots: &[ExprId]) -> Vec<Vec<f64>> {
     };
     let mut out = Vec::with_capacity(ZERO_TEST_SAMPLES);
     for _ in 0..ZERO_TEST_SAMPLES {
-        let mut bindings = crate::eval::Bindings::new(graph);
+        let mut bindings = crate::tape::Bindings::new(graph);
         for &sym in tape.symbols() {
             if sym != crate::expr::SymbolId::PI {
                 bindings.set(sym, 0.3 + 2.0 * next());

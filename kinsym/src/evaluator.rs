@@ -11,9 +11,9 @@ use nalgebra::DMatrix;
 use serde_json::{json, Value};
 
 use crate::derivation::{Derivation, NullSpace};
-use crate::eval::{Bindings, EvalError, Tape};
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::solve::{self, SolveError};
+use crate::tape::{Bindings, EvalError, Tape};
 
 /// A compiled derivation, ready to be evaluated at many configurations.
 #[derive(Clone, Debug)]
