@@ -17,7 +17,7 @@ pub fn parent_of(path: &Path) -> PathBuf {
 
 /// A temporary name beside `path` (same directory, so the rename cannot cross file systems),
 /// unique to this process and hidden from directory listings.
-pub fn temporary_beside(path: &Path) -> PathBuf {
+pub(crate) fn temporary_beside(path: &Path) -> PathBuf {
     let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     parent_of(path).join(format!(".{name}.kinsym-{}.tmp", std::process::id()))
 }
@@ -50,7 +50,7 @@ pub fn check_replaceable(path: &Path) -> io::Result<()> {
     }
 }
 
-/// Writes `bytes` to `path` whole: into [`temporary_beside`]`(path)`, then renamed over
+/// Writes `bytes` to `path` whole: into `temporary_beside(path)`, then renamed over
 /// `path`. On error the temporary file is removed and `path` is as it was; a target that is
 /// not a regular file is refused ([`check_replaceable`]).
 pub fn write_whole(path: &Path, bytes: &[u8]) -> io::Result<()> {

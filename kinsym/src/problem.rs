@@ -85,7 +85,7 @@ pub struct Loaded {
 
 /// Whether a robot value names a file (a `.toml` spec or a `.urdf`, in any letter case) rather
 /// than a preset.
-pub fn is_robot_file(robot: &str) -> bool {
+pub(crate) fn is_robot_file(robot: &str) -> bool {
     let lower = robot.to_ascii_lowercase();
     lower.ends_with(".toml") || lower.ends_with(".urdf")
 }
@@ -113,7 +113,7 @@ impl ProblemSpec {
         self
     }
 
-    /// The robot file the problem names (as [`is_robot_file`] tells), `None` for a preset: the
+    /// The robot file the problem names (as `is_robot_file` tells: a `.toml` or `.urdf` name), `None` for a preset: the
     /// file a build reads, and so must track.
     pub fn robot_file(&self) -> Option<&Path> {
         is_robot_file(&self.robot).then(|| Path::new(&self.robot))

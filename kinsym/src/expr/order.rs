@@ -199,7 +199,7 @@ impl<'g> Comparison<'g> {
 }
 
 /// Compares names so that embedded numbers order by value: `q2 < q10`, `r1 < r2 < s1`.
-pub fn natural_cmp(a: &str, b: &str) -> Ordering {
+pub(crate) fn natural_cmp(a: &str, b: &str) -> Ordering {
     // Without allocating: printers and normal forms compare names very often.
     fn split(s: &str) -> (&str, &str) {
         let digits_at = s.bytes().rposition(|b| !b.is_ascii_digit()).map_or(0, |i| i + 1);
