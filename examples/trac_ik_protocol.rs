@@ -140,21 +140,9 @@ fn arm_rows<K: Kernels<7, 6, Task = Pose>>(
             &targets,
             |t| {
                 let flat: Vec<f64> = t.iter().flatten().copied().collect();
-                check.solve(Method::Extended, &flat, &seed, &options).map(|s| {
-                    let mut q = [0.0; 7];
-                    q.copy_from_slice(&s.q);
-                    IkSolution {
-                        q,
-                        position_error: s.position_error,
-                        orientation_error: s.orientation_error,
-                        iterations: s.iterations,
-                        restarts: s.restarts,
-                        extremal: s.extremal,
-                        within_limits: s.within_limits,
-                        det_je: s.det_je,
-                        g: s.g,
-                    }
-                })
+                check
+                    .solve(Method::Extended, &flat, &seed, &options)
+                    .map(|s| s.sized().unwrap_or_else(|| panic!("{} joints, not 7", s.q.len())))
             },
             &check,
             &limits,

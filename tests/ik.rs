@@ -191,3 +191,30 @@ fn generated_ik_of_the_panda_is_checked_by_the_interpreted_kinematics() {
     assert!(solved >= 299, "solved {solved} of 300");
     assert!(extremal * 100 >= 95 * solved, "extremal {extremal} of {solved}");
 }
+
+/// `DynamicIk` is the sized `Interpreted` solver behind a run-time shape: the same answer, bit
+/// for bit, and `sized` gives it back as an `IkSolution` of the right length only.
+#[test]
+fn dynamic_ik_is_the_sized_interpreted_solver() {
+    use kinsym::ik::{solve, Interpreted, PlanarPosition};
+    let mut graph = Graph::new();
+    let spec = ProblemSpec {
+        robot: "planar3r".into(),
+        objective: "sin_sq(2,3)".into(),
+        ..Default::default()
+    };
+    let d = spec.derive(&mut graph).unwrap().derivation;
+    let dynamic = DynamicIk::new(&graph, &d, &[]).unwrap();
+    let sized: Interpreted<PlanarPosition, 3, 2> = Interpreted::new(&graph, &d, &[]).unwrap();
+    let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
+    let (target, seed) = ([1.2, 0.9], [0.0, 0.5, 0.5]);
+    let a = dynamic.solve(Method::Extended, &target, &seed, &options).unwrap();
+    let b = solve(&sized, &target, &seed, &options).unwrap();
+    let a3 = a.sized::<3>().unwrap();
+    assert_eq!(a3.q.map(f64::to_bits), b.q.map(f64::to_bits));
+    assert_eq!(
+        (a3.iterations, a3.extremal, a3.g.to_bits()),
+        (b.iterations, b.extremal, b.g.to_bits())
+    );
+    assert!(a.sized::<4>().is_none());
+}

@@ -57,6 +57,23 @@ impl<const N: usize> From<IkSolution<N>> for DynamicSolution {
     }
 }
 
+impl DynamicSolution {
+    /// The solution with q as an array of N joints; `None` when q has another length.
+    pub fn sized<const N: usize>(&self) -> Option<IkSolution<N>> {
+        Some(IkSolution {
+            q: self.q.as_slice().try_into().ok()?,
+            position_error: self.position_error,
+            orientation_error: self.orientation_error,
+            iterations: self.iterations,
+            restarts: self.restarts,
+            extremal: self.extremal,
+            within_limits: self.within_limits,
+            det_je: self.det_je,
+            g: self.g,
+        })
+    }
+}
+
 /// The sized solver behind [`DynamicIk`].
 trait Sized_: Send + Sync {
     fn solve(
