@@ -24,18 +24,10 @@ use kinsym::ik::{pinv_newton, DynamicIk, IkError, IkOptions, IkSolution, Kernels
 use kinsym::problem::ProblemSpec;
 use kinsym::Graph;
 
-/// A deterministic generator for the configurations (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// The benches' deterministic generator (xorshift), for the configurations.
+#[path = "../benches/rng.rs"]
+mod rng;
+use rng::Rng;
 
 /// One arm and objective: its URDF, ends, and generated module's kernels and `ik`.
 struct Arm<K> {
@@ -128,7 +120,7 @@ fn arm_rows<K: Kernels<7, 6, Task = Pose>>(
     let limits = arm.kernels.limits();
     let mut rng = Rng(0x7ac1_0000 + arm.name.len() as u64);
     let targets: Vec<[[f64; 4]; 4]> = (0..count)
-        .map(|_| arm.kernels.forward(&limits.map(|(lo, hi)| lo + (hi - lo) * rng.unit())))
+        .map(|_| arm.kernels.forward(&limits.map(|(lo, hi)| rng.range(lo, hi))))
         .collect();
     let seed = limits.map(|(lo, hi)| 0.5 * (lo + hi));
     let options = IkOptions::default();

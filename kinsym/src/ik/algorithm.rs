@@ -2,10 +2,13 @@
 
 use std::time::Instant;
 
-use super::linear::{damped_step, gradient, hadamard_bound, solve_square};
+use nalgebra::SMatrix;
+
+use super::linear::{damped_step, gradient, solve_square};
 use super::rng::SplitMix64;
 use super::task::TaskSpace;
 use super::{Budget, IkError, IkOptions, IkSolution, Kernels};
+use crate::solve::hadamard_ratio;
 
 type Value<K, const N: usize, const M: usize> = <<K as Kernels<N, M>>::Task as TaskSpace<M>>::Value;
 
@@ -321,9 +324,14 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
 
     /// F = [e; −G] at q (N values), or `None` when it is not finite.
     fn residual(&self, q: &[f64; N]) -> Option<[f64; N]> {
+        self.residual_with(q, None)
+    }
+
+    /// [`Self::residual`] with the task error at q when it is known already.
+    fn residual_with(&self, q: &[f64; N], e: Option<[f64; M]>) -> Option<[f64; N]> {
         let m = M.min(N);
         let mut f = [0.0; N];
-        let e = K::Task::error(&self.kernels.forward(q), self.target);
+        let e = e.unwrap_or_else(|| K::Task::error(&self.kernels.forward(q), self.target));
         f[..m].copy_from_slice(&e[..m]);
         self.kernels.constraint(q, &mut f[m..]);
         for v in &mut f[m..] {
@@ -346,7 +354,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             counts.iterations += 1;
             let je = self.kernels.extended_jacobian(q);
             let Some((delta, det)) = solve_square(&je, &f) else { return false };
-            let regular = det.abs() > self.options.min_relative_det * hadamard_bound(&je);
+            let regular = hadamard_ratio(det, &SMatrix::<f64, N, N>::from_fn(|i, j| je[i][j]))
+                > self.options.min_relative_det;
             if !regular {
                 return false;
             }
@@ -365,7 +374,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 // brings it back before ‖F‖ is compared, or the task error, already at the
                 // tolerance, would veto every step long enough to move along the fibre.
                 let trial = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts);
-                if let Some(tf) = trial.and_then(|t| Some((t, self.residual(&t)?))) {
+                if let Some(tf) = trial.and_then(|(t, e)| Some((t, self.residual_with(&t, e)?))) {
                     if norm_sq(&tf.1) < merit {
                         next = Some(tf);
                         break;
@@ -395,19 +404,24 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     }
 
     /// `q` moved back onto the fibre of the target: minimum-norm Gauss–Newton steps on the task
-    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component; `None` when
-    /// that fails (a singular J, a non-finite value).
-    fn back_to_fibre(&self, mut q: [f64; N], counts: &mut Counts) -> Option<[f64; N]> {
+    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component, with that
+    /// error when it was reached (so that the caller does not evaluate f there again); `None`
+    /// when that fails (a singular J, a non-finite value).
+    fn back_to_fibre(
+        &self,
+        mut q: [f64; N],
+        counts: &mut Counts,
+    ) -> Option<([f64; N], Option<[f64; M]>)> {
         for _ in 0..CORRECTIONS {
             let e = K::Task::error(&self.kernels.forward(&q), self.target);
             if e.iter().all(|v| v.abs() <= 1e-12) {
-                return Some(q);
+                return Some((q, Some(e)));
             }
             counts.iterations += 1;
             let step = damped_step(&self.kernels.jacobian(&q), &e, 0.0)?;
             q = add(&q, &step, 1.0);
         }
-        q.iter().all(|v| v.is_finite()).then_some(q)
+        q.iter().all(|v| v.is_finite()).then_some((q, None))
     }
 
     /// `q` with each joint whose range spans a full turn or more moved by whole turns into its

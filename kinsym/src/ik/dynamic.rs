@@ -100,11 +100,7 @@ impl<T: FromTape<M> + Send + Sync, const N: usize, const M: usize> Sized_ for In
             got: target.len(),
             expected: target_lengths(T::TASK),
         })?;
-        let seed: [f64; N] = seed.try_into().map_err(|_| IkError::Length {
-            what: "the seed",
-            got: seed.len(),
-            expected: "one per joint",
-        })?;
+        let seed = joints::<N>(seed, "the seed")?;
         let s = match method {
             Method::Extended => solve(self, &target, &seed, o)?,
             Method::PinvNewton => pinv_newton(self, &target, &seed, o)?,
@@ -113,11 +109,7 @@ impl<T: FromTape<M> + Send + Sync, const N: usize, const M: usize> Sized_ for In
     }
 
     fn forward(&self, q: &[f64]) -> Result<Vec<f64>, IkError> {
-        let q: [f64; N] = q.try_into().map_err(|_| IkError::Length {
-            what: "the configuration",
-            got: q.len(),
-            expected: "one per joint",
-        })?;
+        let q = joints::<N>(q, "the configuration")?;
         if !q.iter().all(|v| v.is_finite()) {
             return Err(IkError::NonFinite("the configuration"));
         }
@@ -127,6 +119,15 @@ impl<T: FromTape<M> + Send + Sync, const N: usize, const M: usize> Sized_ for In
     fn limits(&self) -> Vec<(f64, f64)> {
         Kernels::limits(self).to_vec()
     }
+}
+
+/// `values` as one number per joint, or why not.
+fn joints<const N: usize>(values: &[f64], what: &'static str) -> Result<[f64; N], IkError> {
+    values.try_into().map_err(|_| IkError::Length {
+        what,
+        got: values.len(),
+        expected: "one per joint",
+    })
 }
 
 /// The counts of numbers a target of `task` may have.

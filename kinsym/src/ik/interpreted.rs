@@ -213,30 +213,23 @@ fn eval(tape: &TapeFunction, q: &[f64], out: &mut [f64]) {
     }
 }
 
-/// Rows of length N from a flat row-major slice.
-fn rows<const N: usize, const R: usize>(flat: &[f64]) -> [[f64; N]; R] {
-    let mut out = [[0.0; N]; R];
-    for (row, chunk) in out.iter_mut().zip(flat.chunks(N)) {
-        row.copy_from_slice(chunk);
-    }
-    out
-}
-
 impl<T: FromTape<M>, const N: usize, const M: usize> Kernels<N, M> for Interpreted<T, N, M> {
     type Task = T;
 
     fn forward(&self, q: &[f64; N]) -> T::Value {
-        let mut out = vec![0.0; self.forward.outputs()];
-        eval(&self.forward, q, &mut out);
-        let position = [out[0], out[1], out[2]];
-        let rotation = rows::<3, 3>(&out[3..12]);
-        T::value(position, rotation, &out[12..])
+        // Position (3), rotation (9) and f (at most 3, planar pose).
+        let mut buffer = [0.0; 15];
+        let out = &mut buffer[..self.forward.outputs()];
+        eval(&self.forward, q, out);
+        let rotation =
+            [[out[3], out[4], out[5]], [out[6], out[7], out[8]], [out[9], out[10], out[11]]];
+        T::value([out[0], out[1], out[2]], rotation, &out[12..])
     }
 
     fn jacobian(&self, q: &[f64; N]) -> [[f64; N]; M] {
-        let mut out = vec![0.0; N * M];
-        eval(&self.jacobian, q, &mut out);
-        rows(&out)
+        let mut out = [[0.0; N]; M];
+        eval(&self.jacobian, q, out.as_flattened_mut());
+        out
     }
 
     fn constraint(&self, q: &[f64; N], out: &mut [f64]) {
@@ -244,9 +237,9 @@ impl<T: FromTape<M>, const N: usize, const M: usize> Kernels<N, M> for Interpret
     }
 
     fn extended_jacobian(&self, q: &[f64; N]) -> [[f64; N]; N] {
-        let mut out = vec![0.0; N * N];
-        eval(&self.extended, q, &mut out);
-        rows(&out)
+        let mut out = [[0.0; N]; N];
+        eval(&self.extended, q, out.as_flattened_mut());
+        out
     }
 
     fn objective(&self, q: &[f64; N]) -> f64 {

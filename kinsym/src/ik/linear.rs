@@ -1,47 +1,20 @@
-//! Small dense solves on the stack: Gaussian elimination with partial pivoting on arrays of any
-//! const size (nalgebra's LU needs type-level dimensions that generic const code cannot name).
+//! Small dense solves on the stack, through `solve::linalg`'s elimination on static matrices
+//! (nalgebra's own LU needs type-level dimensions that generic const code cannot name).
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::solve::linalg::lu_solve_in_place;
 
 /// The solution of A x = b and det A, by Gaussian elimination with partial pivoting; `None`
-/// when a pivot is exactly zero or the solution is not finite.
+/// when A is singular to working precision or the solution is not finite.
 pub(super) fn solve_square<const K: usize>(
     a: &[[f64; K]; K],
     b: &[f64; K],
 ) -> Option<([f64; K], f64)> {
-    let (mut a, mut x) = (*a, *b);
-    let mut det = 1.0;
-    for col in 0..K {
-        let pivot = (col..K).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[pivot][col] == 0.0 || !a[pivot][col].is_finite() {
-            return None;
-        }
-        if pivot != col {
-            a.swap(pivot, col);
-            x.swap(pivot, col);
-            det = -det;
-        }
-        let p = a[col][col];
-        det *= p;
-        for row in col + 1..K {
-            let factor = a[row][col] / p;
-            if factor != 0.0 {
-                let pivot_row = a[col];
-                for (v, &pv) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
-                    *v -= factor * pv;
-                }
-                x[row] -= factor * x[col];
-            }
-        }
-    }
-    for col in (0..K).rev() {
-        let tail: f64 = (col + 1..K).map(|k| a[col][k] * x[k]).sum();
-        x[col] = (x[col] - tail) / a[col][col];
-    }
-    x.iter().all(|v| v.is_finite()).then_some((x, det))
-}
-
-/// Hadamard's bound Π‖row‖ ≥ |det A|: the scale that makes a determinant relative.
-pub(super) fn hadamard_bound<const K: usize>(a: &[[f64; K]; K]) -> f64 {
-    a.iter().map(|row| row.iter().map(|v| v * v).sum::<f64>().sqrt()).product()
+    let mut m = SMatrix::<f64, K, K>::from_fn(|i, j| a[i][j]);
+    let mut x = SVector::<f64, K>::from(*b);
+    let det = lu_solve_in_place(&mut m, &mut x);
+    (det != 0.0 && det.is_finite() && x.iter().all(|v| v.is_finite())).then(|| (x.into(), det))
 }
 
 /// JJᵀ (M×M).

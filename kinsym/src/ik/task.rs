@@ -6,10 +6,11 @@
 //! orientation error is the rotation vector of R_target R(q)ᵀ in base coordinates, whose
 //! derivative along the joints is the angular rows of J at e = 0.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use super::IkError;
 use crate::angle;
+use crate::solve::rotation_vector;
 
 /// A task's values and errors.
 pub trait TaskSpace<const M: usize> {
@@ -82,24 +83,9 @@ fn check_rotation(r: &Matrix3<f64>) -> Result<(), IkError> {
 }
 
 /// The rotation vector of `target · currentᵀ` (base frame): the axis times the angle that
-/// turns `current` into `target`.
-///
-/// From the skew part v = sin θ · axis and cos θ = (tr − 1)/2 as θ = atan2(|v|, cos θ), which
-/// keeps full relative precision at small angles (acos of the trace loses half the digits
-/// there, and Newton's last steps live there); beyond 120° the axis from the skew part grows
-/// inaccurate, and nalgebra's eigen-based logarithm takes over.
+/// turns `current` into `target` ([`rotation_vector`], accurate at small angles and near π).
 fn rotation_error(current: &Matrix3<f64>, target: &Matrix3<f64>) -> Vector3<f64> {
-    let r = target * current.transpose();
-    let v = 0.5 * Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
-    let cos = 0.5 * (r.trace() - 1.0);
-    if cos < -0.5 {
-        return Rotation3::from_matrix_unchecked(r).scaled_axis();
-    }
-    let sin = v.norm();
-    if sin == 0.0 {
-        return Vector3::zeros();
-    }
-    v * (sin.atan2(cos) / sin)
+    rotation_vector(&(target * current.transpose()))
 }
 
 fn rotation(m: &[[f64; 3]; 3]) -> Matrix3<f64> {

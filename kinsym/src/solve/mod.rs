@@ -33,7 +33,7 @@ mod dls;
 mod extended;
 mod functional;
 mod law;
-mod linalg;
+pub(crate) mod linalg;
 mod model;
 mod nullspace;
 mod pinv;
