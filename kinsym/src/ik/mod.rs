@@ -8,14 +8,18 @@
 //! 1. **Reach the pose**: Levenberg–Marquardt on the task error alone, δ = Jᵀ(JJᵀ + λI)⁻¹ e,
 //!    each iterate projected onto the joint box (clamping: it keeps the iterate feasible
 //!    without a barrier's bias on the answer, and the extended-Jacobian phase moves off a
-//!    clamped bound anyway). When the error stops decreasing the phase restarts from a
+//!    clamped bound anyway), with an active set: a joint at a bound that the step would push
+//!    further out is held and the step recomputed without it, so that the other joints make
+//!    up for it instead of the clamped step stalling. When the error stops decreasing the phase restarts from a
 //!    configuration drawn uniformly from the limits by a PRNG seeded from the bits of the target
 //!    and the seed, so the same query always gives the same answer.
 //! 2. **Move along the fibre onto G = 0**: Newton on F with J_e, each step scaled to at most
 //!    [`IkOptions::max_newton_step`] radians in every joint (a full step across a region where
 //!    J_e is nearly singular can land on another branch of G = 0), accepted only while the
 //!    iterate stays within the limits and J_e stays regular (|det J_e| over Hadamard's bound
-//!    above [`IkOptions::min_relative_det`]). If that fails, phase 1 restarts from a random
+//!    above [`IkOptions::min_relative_det`]). If that fails and r = 1 (the fibre is a
+//!    curve), the fibre is followed from the phase-1 answer the other way, against the Newton
+//!    direction, until G changes sign, and Newton runs from there. If that fails too, phase 1 restarts from a random
 //!    configuration for another point of the fibre, up to [`IkOptions::extremal_attempts`]
 //!    times; after that (or when the budget runs out) the first phase-1 configuration is
 //!    returned with [`IkSolution::extremal`] `false`.
@@ -108,8 +112,8 @@ impl Default for IkOptions {
             tolerance: 1e-5,
             time_limit: 5e-3,
             max_iterations: 10_000,
-            stall_iterations: 12,
-            restart_iterations: 100,
+            stall_iterations: 8,
+            restart_iterations: 40,
             max_newton_iterations: 60,
             max_newton_step: 0.25,
             min_relative_det: 1e-9,

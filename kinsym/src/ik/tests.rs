@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 use super::*;
 
 /// The paper's planar 3R (unit links), g = sin²q2 + sin²q3, written out by hand; limits ±π.
-struct HandPlanar3r;
+pub(super) struct HandPlanar3r;
 
 impl HandPlanar3r {
     fn angles(q: &[f64; 3]) -> [f64; 3] {
@@ -110,6 +110,48 @@ fn reaches_random_targets_and_lands_on_g_zero() {
         }
     }
     assert!(extremal >= 190, "only {extremal} of 200 answers extremal");
+}
+
+/// [`HandPlanar3r`] with joint 1 limited to [0, π/2].
+struct Limited;
+
+impl Kernels<3, 2> for Limited {
+    type Task = PlanarPosition;
+    fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
+        HandPlanar3r.forward(q)
+    }
+    fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
+        HandPlanar3r.jacobian(q)
+    }
+    fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
+        HandPlanar3r.constraint(q, out)
+    }
+    fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        HandPlanar3r.extended_jacobian(q)
+    }
+    fn objective(&self, q: &[f64; 3]) -> f64 {
+        HandPlanar3r.objective(q)
+    }
+    fn limits(&self) -> [(f64, f64); 3] {
+        [(0.0, PI / 2.0), (-PI, PI), (-PI, PI)]
+    }
+}
+
+#[test]
+fn a_joint_held_at_its_bound_leaves_the_others_to_reach_the_target() {
+    // Joint 1 starts at its lower bound and every target lies clockwise of the seed, so the
+    // unconstrained step turns joint 1 below 0; clamping alone cuts that step short each time
+    // and the run stalls into a restart, while holding joint 1 lets joints 2 and 3 reach the
+    // target (reachable with q1 = 0: it is the tip of [0, q2, q3]) in one run.
+    let options = IkOptions { time_limit: f64::INFINITY, extremal: false, ..IkOptions::default() };
+    let mut state = 5;
+    for _ in 0..50 {
+        let q_true = [0.0, -0.4 - 0.8 * lcg(&mut state), -0.8 * lcg(&mut state)];
+        let target = Limited.forward(&q_true);
+        let s = solve(&Limited, &target, &[0.0, 0.6, 0.6], &options).unwrap();
+        assert_eq!(s.restarts, 0, "{q_true:?} → {s:?}");
+        assert!(s.position_error <= 1e-5 && s.within_limits, "{s:?}");
+    }
 }
 
 #[test]
