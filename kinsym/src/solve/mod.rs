@@ -37,6 +37,7 @@ pub(crate) mod linalg;
 mod model;
 mod nullspace;
 mod pinv;
+pub mod singularity;
 #[cfg(feature = "symbolic")]
 mod symbolic;
 #[cfg(feature = "symbolic")]
