@@ -19,15 +19,13 @@
 //!   nearest singular matrix, so μ_E reads as "the rows of J_e would have to move by about
 //!   μ_E of their length to become dependent".
 //!
-//! J_e is singular where J is (its first m rows are J), so the classification reads μ_K first:
+//! J_e is singular where J is (its first m rows are J), so a classification reads μ_K first:
 //! below its threshold the singularity is kinematic (move the task, not the objective); with
 //! J regular and μ_E below its threshold it is algorithmic (∂G/∂q has fallen into J's row
 //! space: Prop. 4.2).
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix};
-
-use super::SolveError;
 
 /// The default smallest accepted kinematic measure μ_K: 1e-8, about where q̇ ≈ 1e8·ẋ, whose
 /// relative rounding error in f64 (1e-16 times the condition number) reaches 1e-8.
@@ -108,21 +106,6 @@ where
     SingularityDistance {
         kinematic: kinematic_measure::<Dyn, Dyn>(&j),
         extended: extended_measure::<Dyn>(&square),
-    }
-}
-
-impl SingularityDistance {
-    /// `Ok` when both measures reach their thresholds; otherwise [`SolveError::Kinematic`] when
-    /// μ_K is below `min_kinematic`, else [`SolveError::Algorithmic`] (J regular, J_e not). NaN
-    /// measures fail.
-    pub fn check(&self, min_kinematic: f64, min_extended: f64) -> Result<(), SolveError> {
-        if !(self.kinematic >= min_kinematic) {
-            return Err(SolveError::Kinematic { sigma_min: self.kinematic });
-        }
-        if !(self.extended >= min_extended) {
-            return Err(SolveError::Algorithmic { det: self.extended });
-        }
-        Ok(())
     }
 }
 
@@ -215,19 +198,17 @@ mod tests {
             -1.0,
         );
         let d = singularity_distance(&je, 2);
-        assert!(matches!(d.check(1e-8, 1e-8), Err(SolveError::Kinematic { .. })), "{d:?}");
+        assert!(d.kinematic < DEFAULT_MIN_KINEMATIC && d.extended < DEFAULT_MIN_EXTENDED, "{d:?}");
         // A regular J and a third row in its row space (J row 1 + 2·row 2): algorithmic.
         let j = planar_jacobian(&[0.3, 0.9, 0.6]);
         let je =
             Matrix3::from_fn(|r, c| if r < 2 { j[(r, c)] } else { j[(0, c)] + 2.0 * j[(1, c)] });
         let d = singularity_distance(&je, 2);
         assert!(d.kinematic > 0.1 && d.extended < 1e-14, "{d:?}");
-        assert!(matches!(d.check(1e-8, 1e-8), Err(SolveError::Algorithmic { .. })), "{d:?}");
         // Orthonormal rows: both measures are at their largest.
         let d = singularity_distance(&Matrix3::<f64>::identity(), 2);
         assert!((d.kinematic - 1.0 / 2f64.sqrt()).abs() < 1e-15, "{d:?}");
         assert!((d.extended - 1.0 / 3f64.sqrt()).abs() < 1e-15, "{d:?}");
-        assert!(d.check(1e-8, 1e-8).is_ok());
         // Non-finite and zero rows count as singular, never as NaN.
         let mut bad = Matrix3::<f64>::identity();
         bad[(2, 2)] = f64::NAN;
