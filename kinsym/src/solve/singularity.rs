@@ -180,6 +180,47 @@ mod tests {
         }
     }
 
+    /// The closed form for r = 1 that generated code is to use (notes/issue17.md):
+    /// ‖Ĵ_e⁻¹‖_F² = Σᵢ ρᵢ (A⁻¹)ᵢᵢ + d (‖a‖² + Σᵢ ρᵢ wᵢ²) / det J_e², A = JJᵀ, d = det A,
+    /// ρᵢ = ‖Jᵢ‖², w = A⁻¹Jaᵀ; and μ_K² = m / (tr A · tr A⁻¹). Checked against the SVD forms.
+    #[test]
+    fn the_closed_form_for_one_constraint_row_agrees() {
+        let mut state = 17;
+        for n in 3..=8 {
+            for _ in 0..50 {
+                let q: Vec<f64> = (0..n - 1).map(|_| 6.0 * lcg(&mut state) - 3.0).collect();
+                // An (n−1)-dimensional task: the planar chain's two rows and random ones.
+                let planar = planar_jacobian(&(0..n).map(|i| q[i % (n - 1)]).collect::<Vec<_>>());
+                let j = DMatrix::from_fn(n - 1, n, |r, c| {
+                    if r < 2 {
+                        planar[(r, c)]
+                    } else {
+                        3.0 * lcg(&mut state) - 1.5
+                    }
+                });
+                let a: Vec<f64> = (0..n).map(|_| (lcg(&mut state) - 0.5) * 40.0).collect();
+                let je = DMatrix::from_fn(n, n, |r, c| if r < n - 1 { j[(r, c)] } else { a[c] });
+                let gram = &j * j.transpose();
+                let inv = gram.clone().try_inverse().unwrap();
+                let d = gram.determinant();
+                let rho: Vec<f64> = j.row_iter().map(|r| r.norm_squared()).collect();
+                let ja = &j * nalgebra::DVector::from_column_slice(&a);
+                let w = &inv * ja;
+                let det = je.determinant();
+                let a_sq: f64 = a.iter().map(|v| v * v).sum();
+                let s: f64 = (0..n - 1).map(|i| rho[i] * inv[(i, i)]).sum::<f64>()
+                    + d * (a_sq + (0..n - 1).map(|i| rho[i] * w[i] * w[i]).sum::<f64>())
+                        / (det * det);
+                let closed = 1.0 / s.sqrt();
+                let reference = extended_measure(&je);
+                assert!((closed - reference).abs() <= 1e-9 * reference, "{closed} vs {reference}");
+                let mu_k = ((n - 1) as f64 / (gram.trace() * inv.trace())).sqrt();
+                let reference = kinematic_measure(&j);
+                assert!((mu_k - reference).abs() <= 1e-9 * reference, "{mu_k} vs {reference}");
+            }
+        }
+    }
+
     #[test]
     fn a_straight_arm_is_kinematic_and_a_dependent_constraint_row_algorithmic() {
         // Planar 3R bent 1e-10 rad away from straight: J's rows are nearly dependent.
