@@ -136,8 +136,51 @@ fn trajectory(c: &mut Criterion) {
     g.finish();
 }
 
+/// The guarded `Solver::solve` (q̇ with the singularity measures checked, issue 17) against the
+/// bare `qdot` on one ring of 64 regular inputs: the price of the guard.
+fn guard<const N: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    qdot: Kernel<N, M>,
+    solve: impl Fn(&[f64; N], &[f64; M]) -> Result<[f64; N], kinsym::solve::SolveError>,
+) {
+    let mut rng = Rng(0x6a09_e667_f3bc_c908);
+    let mut ring: Vec<([f64; N], [f64; M])> = Vec::new();
+    while ring.len() < 64 {
+        let q: [f64; N] = std::array::from_fn(|_| rng.range(-2.5, 2.5));
+        let x: [f64; M] = std::array::from_fn(|_| rng.range(-0.5, 0.5));
+        if solve(&q, &x).is_ok() {
+            ring.push((q, x));
+        }
+    }
+    let mut g = c.benchmark_group(format!("guard/{name}"));
+    let mut i = 0;
+    g.bench_function("qdot", |b| {
+        b.iter(|| {
+            i = (i + 1) % ring.len();
+            let (q, x) = &ring[i];
+            black_box(qdot(black_box(q), black_box(x)))
+        })
+    });
+    let mut i = 0;
+    g.bench_function("solver_solve", |b| {
+        b.iter(|| {
+            i = (i + 1) % ring.len();
+            let (q, x) = &ring[i];
+            black_box(solve(black_box(q), black_box(x)))
+        })
+    });
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
     use generated::*;
+    let planar3r = planar3r_sin_sq::Solver::default();
+    guard::<3, 2>(c, "planar3r_sin_sq", planar3r_sin_sq::qdot, |q, x| planar3r.solve(q, x));
+    let iiwa7 = iiwa7_joint_centering::Solver::default();
+    guard::<7, 6>(c, "iiwa7_joint_centering", iiwa7_joint_centering::qdot, |q, x| {
+        iiwa7.solve(q, x)
+    });
     group::<3, 2>(c, "planar3r_sin_sq", planar3r_sin_sq::qdot, &planar3r_sin_sq::Solver::default());
     group::<3, 2>(
         c,

@@ -59,7 +59,7 @@ fn every_law_stops_at_the_kinematic_singularity() {
                 match (name.as_str(), &r) {
                     ("dls", Ok(qdot)) => assert!(qdot.norm() <= xdot.norm() / (2.0 * 0.05) + 1e-12),
                     ("functional" | "generated", Err(_)) => {}
-                    (_, Err(SolveError::Kinematic { sigma_min })) => assert!(*sigma_min < 1e-9),
+                    (_, Err(SolveError::Kinematic { measure, .. })) => assert!(*measure < 1e-9),
                     (_, other) => panic!("{name} at the stretched arm: {other:?}"),
                 }
             }
@@ -153,7 +153,7 @@ fn overflowing_inputs_are_errors_not_infinities() {
 }
 
 /// Found by review: the generated `Solver` called an overflow "algorithmic singularity" with a
-/// healthy det J_e, and accepted a `min_relative_det` of NaN (then refused every q).
+/// healthy det J_e, and accepted a threshold of NaN (then refused every q).
 #[test]
 fn the_generated_solver_names_overflow_and_bad_thresholds() {
     use generated::planar3r_sin_sq::{qdot_with_bound, Solver};
@@ -163,8 +163,16 @@ fn the_generated_solver_names_overflow_and_bad_thresholds() {
     let r = Solver::default().solve(&q, &xdot);
     assert!(matches!(r, Err(SolveError::NonFiniteResult(_))), "{r:?}");
     for bad in [f64::NAN, 0.0, 1.0, 2.0, -1e-3] {
-        let r = Solver { min_relative_det: bad }.solve(&q, &[0.1, 0.1]);
-        assert!(matches!(r, Err(SolveError::InvalidParameter { .. })), "{bad}: {r:?}");
+        let r = Solver { min_kinematic: bad, ..Solver::default() }.solve(&q, &[0.1, 0.1]);
+        assert!(
+            matches!(r, Err(SolveError::InvalidParameter { name: "min_kinematic", .. })),
+            "{bad}: {r:?}"
+        );
+        let r = Solver { min_extended: bad, ..Solver::default() }.solve(&q, &[0.1, 0.1]);
+        assert!(
+            matches!(r, Err(SolveError::InvalidParameter { name: "min_extended", .. })),
+            "{bad}: {r:?}"
+        );
     }
     assert!(Solver::default().solve(&q, &[0.1, 0.1]).is_ok());
 }

@@ -6,6 +6,7 @@ mod codegen;
 mod derivation;
 mod derive;
 mod display;
+mod guard;
 mod ik;
 mod poles;
 mod properties;

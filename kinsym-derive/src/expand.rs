@@ -124,6 +124,22 @@ pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
             pub fn qdot_with_bound(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64, f64) {
                 #module::qdot_with_bound(q, xdot)
             }
+            /// [`Self::qdot`] with det J_e and the singularity measures, in one program.
+            #[must_use]
+            pub fn qdot_guarded(
+                q: &[f64; #n],
+                xdot: &[f64; #m],
+            ) -> ([f64; #n], f64, ::kinsym::solve::singularity::Guard) {
+                #module::qdot_guarded(q, xdot)
+            }
+            /// How far q is from a kinematic (μ_K) and from any (μ_E) singularity: see
+            /// `kinsym::solve::singularity`.
+            #[must_use]
+            pub fn singularity_distance(
+                q: &[f64; #n],
+            ) -> ::kinsym::solve::singularity::SingularityDistance {
+                #module::singularity_distance(q)
+            }
             #[doc = #jacobian_doc]
             #[must_use]
             pub fn jacobian(q: &[f64; #n]) -> [[f64; #n]; #m] {

@@ -560,11 +560,12 @@ impl Lower<'_> {
         acc
     }
 
-    /// `b^n` by repeated squaring; negative powers as one division.
+    /// `b^n` by repeated squaring; a negative power as a power of the reciprocal 1/b, so that
+    /// b⁻¹, b⁻², … share one division (the instructions are memoised).
     fn power(&mut self, b: Operand, n: i32) -> Operand {
         if n < 0 {
-            let p = self.power(b, -n);
-            return self.bin(b'/', Operand::Const(1.0), p);
+            let reciprocal = self.bin(b'/', Operand::Const(1.0), b);
+            return self.power(reciprocal, -n);
         }
         let mut result = Operand::Const(1.0);
         let mut base = b;

@@ -85,6 +85,29 @@ impl Minors {
     }
 }
 
+/// det(A Aᵀ) for a k×n matrix A (k ≤ n) by Cauchy–Binet: the sum of the squares of its k×k
+/// minors. Unlike the determinant of the product, whose entries have squared A's condition
+/// number before the cancellation, a sum of squares of minors keeps its relative accuracy
+/// near a rank loss (each minor cancels only at the size of its own products).
+pub fn gram_det(graph: &mut Graph, a: &[Vec<ExprId>]) -> ExprId {
+    let k = a.len();
+    if k == 0 {
+        return graph.int(1);
+    }
+    let n = a[0].len();
+    let mut minors = Minors::new(a.to_vec());
+    let mut squares = Vec::new();
+    // Every k-subset of the n columns, as a bit mask, in increasing order.
+    for mask in 0u64..(1u64 << n) {
+        if mask.count_ones() as usize == k {
+            let cols: Vec<usize> = (0..n).filter(|c| mask & (1 << c) != 0).collect();
+            let m = minors.minor(graph, &cols);
+            squares.push(graph.pow(m, 2).unwrap_or(m));
+        }
+    }
+    graph.add(&squares)
+}
+
 /// The determinant of a square matrix of expressions by memoised Laplace expansion.
 pub fn det(graph: &mut Graph, rows: &[Vec<ExprId>]) -> ExprId {
     let n = rows.len();
@@ -256,6 +279,37 @@ pub fn solve_spd(graph: &mut Graph, a: &[Vec<ExprId>], b: &[ExprId]) -> Vec<Expr
     x
 }
 
+/// The diagonal of A⁻¹ for a small symmetric positive-definite `A`, without branches: for
+/// m ≤ 2 from the adjugate (A⁻¹ᵢᵢ = cofactor / det A), otherwise from the Cholesky factor,
+/// A⁻¹ᵢᵢ = ‖L⁻¹eᵢ‖² (one forward substitution per column: A⁻¹ = L⁻ᵀL⁻¹).
+pub fn spd_inverse_diagonal(graph: &mut Graph, a: &[Vec<ExprId>]) -> Vec<ExprId> {
+    let m = a.len();
+    if m <= 2 {
+        let det_a = det(graph, a);
+        let inv = recip(graph, det_a);
+        return match m {
+            0 => Vec::new(),
+            1 => vec![inv],
+            _ => vec![graph.mul(&[a[1][1], inv]), graph.mul(&[a[0][0], inv])],
+        };
+    }
+    let (l, inv_diag) = cholesky(graph, a);
+    (0..m)
+        .map(|i| {
+            // u = L⁻¹eᵢ: zero above i, u_i = 1/L_ii, then forward substitution.
+            let mut u = vec![graph.int(0); m];
+            u[i] = inv_diag[i];
+            for k in i + 1..m {
+                let dot: Vec<ExprId> = (i..k).map(|t| graph.mul(&[l[k][t], u[t]])).collect();
+                let dot = graph.add(&dot);
+                let neg = graph.neg(dot);
+                u[k] = graph.mul(&[neg, inv_diag[k]]);
+            }
+            dot(graph, &u[i..], &u[i..])
+        })
+        .collect()
+}
+
 /// The Cholesky factor L (lower-triangular, A = L Lᵀ) of a symmetric positive-definite `A`,
 /// and the reciprocals of its diagonal.
 fn cholesky(graph: &mut Graph, a: &[Vec<ExprId>]) -> (Vec<Vec<ExprId>>, Vec<ExprId>) {
@@ -285,6 +339,40 @@ mod tests {
 
     fn symbolic_matrix(g: &mut Graph, n: usize, m: usize) -> Vec<Vec<ExprId>> {
         (0..n).map(|i| (0..m).map(|j| g.symbol(&format!("a{i}_{j}"))).collect()).collect()
+    }
+
+    #[test]
+    fn the_gram_determinant_is_det_of_a_times_its_transpose() {
+        for k in 1..=3 {
+            let mut g = Graph::new();
+            let a = symbolic_matrix(&mut g, k, 4);
+            let d = gram_det(&mut g, &a);
+            let values =
+                nalgebra::DMatrix::from_fn(k, 4, |i, j| ((i * 5 + j * 3) % 7) as f64 - 2.5);
+            let expected = (&values * values.transpose()).determinant();
+            assert_evaluates_to(
+                &mut g,
+                &[d],
+                &values,
+                &[],
+                &nalgebra::DVector::from_element(1, expected),
+            );
+        }
+    }
+
+    #[test]
+    fn the_inverse_diagonal_of_an_spd_matrix_matches_nalgebra() {
+        // A = B Bᵀ + I for a fixed B, for sizes 1…5, evaluated against nalgebra's inverse.
+        for m in 1..=5 {
+            let mut g = Graph::new();
+            let syms = symbolic_matrix(&mut g, m, m);
+            let diag = spd_inverse_diagonal(&mut g, &syms);
+            let b = nalgebra::DMatrix::from_fn(m, m, |i, j| ((i * 7 + j * 3) % 5) as f64 - 1.7);
+            let a = &b * b.transpose() + nalgebra::DMatrix::identity(m, m);
+            let inv = a.clone().try_inverse().unwrap();
+            let expected = nalgebra::DVector::from_fn(m, |i, _| inv[(i, i)]);
+            assert_evaluates_to(&mut g, &diag, &a, &[], &expected);
+        }
     }
 
     #[test]

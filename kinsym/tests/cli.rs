@@ -637,7 +637,8 @@ fn simulate_stops_at_the_algorithmic_singularity() {
     let first = err.lines().next().unwrap_or_default();
     assert!(
         first.starts_with("error: extended_jacobian stopped at t = 3.14159")
-            && first.contains("algorithmic singularity: det J_e = "),
+            && first.contains("algorithmic singularity: J is regular but J_e is not: μ_E = ")
+            && first.contains(", det J_e = "),
         "{first}"
     );
     assert!(out.lines().any(|l| l.starts_with("dls ") && l.ends_with("ok")), "{out}");

@@ -35,8 +35,109 @@ pub struct Kernels {
     pub constraint: Program,
     /// q → J_e, row by row.
     pub extended_jacobian: Program,
+    /// q, xdot → q̇ (n), det J_e, and the guard: m·det JJᵀ and tr JJᵀ · tr adj JJᵀ (μ_K² is
+    /// their ratio) and ‖Ĵ_e⁻¹‖_F² (μ_E = 1/√ of it): the chosen q̇ form with the singularity
+    /// measures of `kinsym::solve::singularity`, sharing its work.
+    pub guarded: Program,
+    /// q → the three guard values (`singularity_distance`).
+    pub singularity: Program,
     /// Every q̇ candidate, its cost and accuracy, and which one `qdot` is.
     pub qdot_choice: QdotChoice,
+}
+
+/// The singularity measures of `kinsym::solve::singularity` as expressions, without square
+/// roots or a division of their own: μ_K² as the ratio m·det A / (tr A · tr adj A) (A = JJᵀ,
+/// so that μ_K² = m / (tr A · tr A⁻¹)), and S = ‖Ĵ_e⁻¹‖_F² (μ_E = 1/√S), Ĵ_e being J_e with
+/// unit rows. The `Solver` compares them with its thresholds by multiplications only.
+///
+/// det A is taken by Cauchy–Binet, as the sum of the squares of J's maximal minors (for r = 1,
+/// det A = ‖n_J‖², which q̇ computes anyway), not from A's entries: near a rank loss of J,
+/// det A computed from A would cancel to rounding at μ_K ≈ 1e-8 (A has J's condition number
+/// squared), while the minors keep their relative accuracy, so μ_K = 1e-10 is still resolved.
+/// The diagonal of adj A (the principal (m−1)-minors of A) stays of the size of the m − 1
+/// largest σ² where J loses rank once, so A's entries serve there.
+///
+/// For r = 1, with a = ∂G/∂q, n = n_J, ρᵢ = ‖Jᵢ‖² and w = A⁻¹Jaᵀ,
+/// S = Σᵢ ρᵢ (adj A)ᵢᵢ / det A + ‖n‖² (‖a‖² + Σᵢ ρᵢ wᵢ²) / (a·n)² (from
+/// J_e⁻¹ = [J⁺ − n aJ⁺/(a·n), n/(a·n)]; `solve::singularity`'s tests check it against the SVD):
+/// m×m work on top of what q̇ computes, and a·n = ±det J_e is q̇'s own denominator, so an
+/// algorithmic singularity drives S to infinity without cancellation. For r > 1,
+/// S = Σᵢ Rᵢ (B⁻¹)ᵢᵢ with B = J_eJ_eᵀ and Rᵢ its diagonal, by a Cholesky factor of B: that
+/// squares J_e's condition number, so μ_E is accurate to about ε/μ_E² relative (1 % at μ_E =
+/// 1e-7) and below about 1e-8 only says "tiny". The rows of ∂G/∂q may carry any constant
+/// factor (S does not depend on the rows' scales).
+fn guard_outputs(
+    graph: &mut Graph,
+    jac: &[Vec<ExprId>],
+    dg: &[Vec<ExprId>],
+    z: &[Vec<ExprId>],
+    det_q: ExprId,
+) -> [ExprId; 3] {
+    let m = jac.len();
+    let a = matrix::mat_mul(graph, jac, &matrix::transpose(jac));
+    let a_diag: Vec<ExprId> = (0..m).map(|i| a[i][i]).collect();
+    let det_a =
+        if z.len() == 1 { matrix::dot(graph, &z[0], &z[0]) } else { matrix::gram_det(graph, jac) };
+    // The diagonal of adj A: 1 for m = 1, (a₂₂, a₁₁) for m = 2.
+    let adj_diag: Vec<ExprId> = match m {
+        1 => vec![graph.int(1)],
+        2 => vec![a[1][1], a[0][0]],
+        // Principal (m−1)-minors of A from its entries: they stay of the size of the m − 1
+        // largest σ² where J loses rank once, so they do not cancel there as det A would.
+        _ => (0..m)
+            .map(|i| {
+                let minor: Vec<Vec<ExprId>> = (0..m)
+                    .filter(|&r| r != i)
+                    .map(|r| (0..m).filter(|&c| c != i).map(|c| a[r][c]).collect())
+                    .collect();
+                matrix::det(graph, &minor)
+            })
+            .collect(),
+    };
+    let recip = |graph: &mut Graph, e: ExprId| graph.pow(e, -1).unwrap_or(e);
+    let trace = graph.add(&a_diag);
+    let trace_adj = graph.add(&adj_diag);
+    let kinematic_den = graph.mul(&[trace, trace_adj]);
+    let kinematic_num = graph.scale_by(Rational::int(m as i64), det_a);
+    let weighted = |graph: &mut Graph, weights: &[ExprId], values: &[ExprId]| {
+        let terms: Vec<ExprId> =
+            weights.iter().zip(values).map(|(&w, &v)| graph.mul(&[w, v])).collect();
+        graph.add(&terms)
+    };
+    let extended_sq = if z.len() == 1 {
+        let row = &dg[0];
+        let ja: Vec<ExprId> = jac.iter().map(|j| matrix::dot(graph, j, row)).collect();
+        let inv_det_a = recip(graph, det_a);
+        // w = A⁻¹Jaᵀ: by the adjugate over ‖n_J‖² for m ≤ 2 (sharing that division), by a
+        // Cholesky solve beyond (near a kinematic singularity, where it loses accuracy, μ_K
+        // refuses first).
+        let w = match m {
+            1 => vec![graph.mul(&[ja[0], inv_det_a])],
+            2 => {
+                let off = graph.neg(a[0][1]);
+                let w0 = matrix::dot(graph, &[a[1][1], off], &ja);
+                let w1 = matrix::dot(graph, &[off, a[0][0]], &ja);
+                vec![graph.mul(&[w0, inv_det_a]), graph.mul(&[w1, inv_det_a])]
+            }
+            _ => matrix::solve_spd(graph, &a, &ja),
+        };
+        let w_sq: Vec<ExprId> = w.iter().map(|&v| graph.pow(v, 2).unwrap_or(v)).collect();
+        let task_sum = weighted(graph, &a_diag, &adj_diag);
+        let task_part = graph.mul(&[task_sum, inv_det_a]);
+        let a_sq = matrix::dot(graph, row, row);
+        let spread = weighted(graph, &a_diag, &w_sq);
+        let inner = graph.add(&[a_sq, spread]);
+        let inv_det_sq = graph.pow(det_q, -2).unwrap_or(det_q);
+        let constraint_part = graph.mul(&[det_a, inner, inv_det_sq]);
+        graph.add(&[task_part, constraint_part])
+    } else {
+        let je: Vec<Vec<ExprId>> = jac.iter().chain(dg).cloned().collect();
+        let b = matrix::mat_mul(graph, &je, &matrix::transpose(&je));
+        let b_diag: Vec<ExprId> = (0..je.len()).map(|i| b[i][i]).collect();
+        let b_inv_diag = matrix::spd_inverse_diagonal(graph, &b);
+        weighted(graph, &b_diag, &b_inv_diag)
+    };
+    [kinematic_num, kinematic_den, extended_sq]
 }
 
 /// The symbols `xdot1 … xdotm` standing for the task velocity.
@@ -261,13 +362,27 @@ struct Setting {
     z: Vec<Vec<ExprId>>,
 }
 
+/// A q̇ candidate with the expressions it was lowered from, so that the chosen one can be
+/// lowered again with the singularity measures beside it.
+struct Candidate {
+    built: choice::Built,
+    /// q̇'s entries.
+    qdot: Vec<ExprId>,
+    /// det J_e.
+    det: ExprId,
+    /// m·det JJᵀ, tr JJᵀ · tr adj JJᵀ and ‖Ĵ_e⁻¹‖_F² ([`guard_outputs`]).
+    guard: [ExprId; 3],
+    /// The let-bound adjoints the expressions read.
+    lets: Vec<(SymbolId, ExprId)>,
+}
+
 /// The programs of one ∂G/∂q form: J_e, and q̇ with det J_e and its bound by Cramer's rule on
 /// J_e and (r = 1) by the generalised-inverse form; both branch-free.
 fn candidates(
     graph: &mut Graph,
     s: &Setting,
     gradient: &Gradient,
-) -> Result<(Program, Vec<choice::Built>), EmitError> {
+) -> Result<(Program, Vec<Candidate>), EmitError> {
     let (n, lets) = (s.n, &gradient.lets);
     let dg: Vec<Vec<ExprId>> = gradient.entries.chunks(n).map(<[ExprId]>::to_vec).collect();
     let je: Vec<Vec<ExprId>> = s.jac.iter().chain(&dg).cloned().collect();
@@ -299,13 +414,21 @@ fn candidates(
         let gi = generalized_inverse_qdot(graph, &s.jac, &s.z, &dg_q, &s.xd_exprs);
         forms.push((QdotForm::GeneralizedInverse, gi));
     }
+    let guard = guard_outputs(graph, &s.jac, &dg_q, &s.z, det_q);
     let mut built = Vec::new();
-    for (form, mut outputs) in forms {
+    for (form, qdot) in forms {
+        let mut outputs = qdot.clone();
         outputs.push(det);
         outputs.push(bound);
         let inputs = vec![s.q.clone(), s.xd.clone()];
         let program = lower::lower_with_lets(graph, inputs, lets, &outputs)?;
-        built.push(choice::Built { form, gradient: gradient.form, program });
+        built.push(Candidate {
+            built: choice::Built { form, gradient: gradient.form, program },
+            qdot,
+            det,
+            guard,
+            lets: lets.clone(),
+        });
     }
     Ok((je_program, built))
 }
@@ -348,7 +471,7 @@ impl Kernels {
         let z = d.null_space.columns();
         let grads = gradients(graph, d, &qs, &z)?;
         let setting = Setting { n, q, xd, xd_exprs, jac, z };
-        let mut built: Vec<choice::Built> = Vec::new();
+        let mut built: Vec<Candidate> = Vec::new();
         let mut best_je: Option<Program> = None;
         for gradient in &grads.forms {
             let (je_program, programs) = candidates(graph, &setting, gradient)?;
@@ -360,8 +483,21 @@ impl Kernels {
         let extended_jacobian =
             best_je.ok_or_else(|| EmitError::Syntax("no J_e program".into()))?;
         // The cheapest candidate whose q̇ matches a stable solve of J_e at sample points.
-        let (qdot, qdot_choice) = choice::choose(built, &extended_jacobian, n, m)
+        let (programs, sources): (Vec<choice::Built>, Vec<_>) =
+            built.into_iter().map(|c| (c.built, (c.qdot, c.det, c.guard, c.lets))).unzip();
+        let (qdot, qdot_choice) = choice::choose(programs, &extended_jacobian, n, m)
             .ok_or_else(|| EmitError::Syntax("no q̇ program".into()))?;
+        let (qdot_exprs, det, guard, lets) = &sources[qdot_choice.chosen];
+        let mut guarded_outputs = qdot_exprs.clone();
+        guarded_outputs.push(*det);
+        guarded_outputs.extend(guard);
+        let guarded = lower::lower_with_lets(
+            graph,
+            vec![setting.q.clone(), setting.xd.clone()],
+            lets,
+            &guarded_outputs,
+        )?;
+        let singularity = lower::lower_with_lets(graph, qs.to_vec(), lets, guard)?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
         let forward_exprs = forward_outputs(graph, d)?;
         let (_, forward) = cheaper_entries(graph, &qs, &forward_exprs)?;
@@ -384,6 +520,8 @@ impl Kernels {
             objective,
             constraint,
             extended_jacobian,
+            guarded,
+            singularity,
             qdot_choice,
         })
     }

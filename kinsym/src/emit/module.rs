@@ -54,6 +54,8 @@ pub fn stats(graph: &mut Graph, d: &Derivation) -> Result<String, EmitError> {
     let _ = writeln!(s, "objective:         {}", k.objective.op_count());
     let _ = writeln!(s, "constraint:        {}", k.constraint.op_count());
     let _ = writeln!(s, "extended_jacobian: {}", k.extended_jacobian.op_count());
+    let _ = writeln!(s, "qdot_guarded:      {}", k.guarded.op_count());
+    let _ = writeln!(s, "singularity_distance: {}", k.singularity.op_count());
     s.push_str(&choice::describe(&k.qdot_choice, k.dof));
     Ok(s)
 }
@@ -298,6 +300,7 @@ fn qdot_functions(k: &Kernels) -> TokenStream {
     // large one would be compiled (with debug info) again in every crate that calls it.
     let small = k.qdot.instrs.len() <= 300;
     let inline = if small { quote!(#[inline]) } else { quote!() };
+    let guarded = guard_functions(k);
     let (n, m) = (int(n), int(m));
     // Small kernels get their own body without the bound (the fastest path); a large one
     // forwards to `qdot_with_bound`, whose extra n square roots cost little next to it, so
@@ -326,6 +329,10 @@ fn qdot_functions(k: &Kernels) -> TokenStream {
 
         /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
         /// determinant relative: `det_je / bound` lies in [−1, 1].
+        ///
+        /// Superseded as a regularity test by [`qdot_guarded`]: the relative determinant is a
+        /// product over n rows and falls far below any threshold on long arms whose J_e is well
+        /// conditioned.
         #[must_use]
         #inline
         pub fn qdot_with_bound(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64, f64) {
@@ -334,6 +341,104 @@ fn qdot_functions(k: &Kernels) -> TokenStream {
             #scaled_statements
             #(let #qd_idents = #scaled_num;)*
             ([#(#qd_idents),*], #scaled_det, #scaled_bound)
+        }
+
+        #guarded
+    }
+}
+
+/// `qdot_guarded` (q̇, det J_e and the singularity measures in one program) and
+/// `singularity_distance`.
+fn guard_functions(k: &Kernels) -> TokenStream {
+    let (n, m) = (k.dof, k.task_dim);
+    // Fused (one program for q̇ and the measures) up to FUSED_INSTRUCTIONS: beyond, a third
+    // copy of q̇ would double the source rustc compiles (a planar 12R's q̇ has 136,000
+    // operations), and `qdot_with_bound` plus `singularity_guard` serve.
+    const FUSED_INSTRUCTIONS: usize = 10_000;
+    let fused = k.qdot.instrs.len() <= FUSED_INSTRUCTIONS;
+    let guard_cost = if fused {
+        k.guarded.op_count().to_string()
+    } else {
+        format!("`qdot_with_bound` plus `singularity_distance` ({})", k.singularity.op_count())
+    };
+    let guard_doc = doc_lines(&format!(
+        "[`qdot`] with det J_e and the singularity measures at q, sharing its work: \
+         `(q̇, det J_e, guard)`.\n\n\
+         `guard` holds [`singularity_guard`]`(q)`: `guard.distance()` gives μ_K, the kinematic \
+         measure of J, and μ_E, that of J_e with unit rows (see `kinsym::solve::singularity` for \
+         the definitions and their bounds against the condition numbers); `guard.check(…)` \
+         compares them with thresholds, as [`Solver`] does. Branch-free.\n\n\
+         Cost: {guard_cost}."
+    ));
+    let distance_doc = doc_lines(&format!(
+        "How far q is from a singularity: μ_K (J; 0 at a kinematic singularity, at most 1/√m) \
+         and μ_E (J_e with unit rows; 0 wherever J_e is singular, at most 1/√n), scale-free and \
+         within a factor √m and √n of the reciprocal condition numbers \
+         (`kinsym::solve::singularity`). A controller can slow down or switch laws as they \
+         fall. Never NaN.\n\n\
+         Cost: {}.",
+        k.singularity.op_count()
+    ));
+    let distance = rust::body(&k.singularity, &[names("q", n)]);
+    let d_statements = distance.statements;
+    let d_pattern = &distance.patterns[0];
+    let (d_num, d_den, d_inverse) =
+        (&distance.outputs[0], &distance.outputs[1], &distance.outputs[2]);
+    // The fused body shares q̇'s sin_cos calls, J, n_J and ∂G/∂q with the measures.
+    let inline = if k.qdot.instrs.len() <= 300 { quote!(#[inline]) } else { quote!() };
+    let guarded_body = if fused {
+        let body = rust::body(&k.guarded, &[names("q", n), names("xdot", m)]);
+        let statements = body.statements;
+        let qdot_values = &body.outputs[..n];
+        let det = &body.outputs[n];
+        let (num, den, inverse_sq) =
+            (&body.outputs[n + 1], &body.outputs[n + 2], &body.outputs[n + 3]);
+        let (q_pattern, x_pattern) = (&body.patterns[0], &body.patterns[1]);
+        let qd_idents: Vec<_> = (1..=n).map(|i| format_ident!("qdot{}", i)).collect();
+        quote! {
+            let #q_pattern = *q;
+            let #x_pattern = *xdot;
+            #statements
+            #(let #qd_idents = #qdot_values;)*
+            let guard = ::kinsym::solve::singularity::Guard {
+                kinematic_num: #num,
+                kinematic_den: #den,
+                inverse_norm_sq: #inverse_sq,
+            };
+            ([#(#qd_idents),*], #det, guard)
+        }
+    } else {
+        quote! {
+            let (qdot, det_je, _bound) = qdot_with_bound(q, xdot);
+            (qdot, det_je, singularity_guard(q))
+        }
+    };
+    let (n, m) = (int(n), int(m));
+    quote! {
+        #guard_doc
+        #[must_use]
+        #inline
+        pub fn qdot_guarded(q: &[f64; #n], xdot: &[f64; #m]) -> ([f64; #n], f64, ::kinsym::solve::singularity::Guard) {
+            #guarded_body
+        }
+
+        /// The three guard values at q (see `kinsym::solve::singularity::Guard`), without a
+        /// root or a division of their own.
+        #[must_use]
+        pub fn singularity_guard(q: &[f64; #n]) -> ::kinsym::solve::singularity::Guard {
+            let #d_pattern = *q;
+            #d_statements
+            ::kinsym::solve::singularity::Guard {
+                kinematic_num: #d_num,
+                kinematic_den: #d_den,
+                inverse_norm_sq: #d_inverse,
+            }
+        }
+
+        #distance_doc
+        #[must_use]
+        pub fn singularity_distance(q: &[f64; #n]) -> ::kinsym::solve::singularity::SingularityDistance {
+            singularity_guard(q).distance()
         }
     }
 }
@@ -391,43 +496,51 @@ fn kernel_functions(d: &Derivation, k: &Kernels) -> TokenStream {
 fn solver_items(n: usize, m: usize) -> TokenStream {
     let (n, m) = (int(n), int(m));
     quote! {
-        /// The safe form of [`qdot`]: an error instead of a non-finite velocity.
+        /// The safe form of [`qdot`]: an error instead of a non-finite velocity, and a
+        /// kinematic singularity told from an algorithmic one by the scale-free measures of
+        /// [`singularity_distance`].
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Solver {
-            /// The smallest accepted |det J_e| relative to Hadamard's bound (in (0, 1)).
-            pub min_relative_det: f64,
+            /// The smallest accepted μ_K (J); default 1e-8
+            /// (`kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC`).
+            pub min_kinematic: f64,
+            /// The smallest accepted μ_E (J_e with unit rows); default 1e-8
+            /// (`kinsym::solve::singularity::DEFAULT_MIN_EXTENDED`).
+            pub min_extended: f64,
         }
 
         impl Default for Solver {
             fn default() -> Self {
-                Solver { min_relative_det: 1e-10 }
+                Solver {
+                    min_kinematic: ::kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC,
+                    min_extended: ::kinsym::solve::singularity::DEFAULT_MIN_EXTENDED,
+                }
             }
         }
 
         impl Solver {
-            /// q̇ at q for the task velocity ẋ, or why it cannot be had: `min_relative_det` outside
-            /// (0, 1), a non-finite input, |det J_e| below `min_relative_det` times its bound (an
-            /// algorithmic or kinematic singularity), or a q̇ that overflows.
+            /// q̇ at q for the task velocity ẋ, or why it cannot be had: a threshold outside
+            /// (0, 1), a non-finite input, μ_K below `min_kinematic` (a kinematic singularity:
+            /// J has nearly lost rank), μ_E below `min_extended` with J regular (an algorithmic
+            /// one), or a q̇ that overflows. The errors carry the measure and the threshold.
             pub fn solve(&self, q: &[f64; #n], xdot: &[f64; #m]) -> ::core::result::Result<[f64; #n], ::kinsym::solve::SolveError> {
                 // Comparisons written so that NaN fails them (no `!(a > b)`: clippy's
                 // `neg_cmp_op_on_partial_ord`).
-                let valid = self.min_relative_det > 0.0 && self.min_relative_det < 1.0;
-                if !valid {
-                    return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
-                        name: "min_relative_det",
-                        value: self.min_relative_det,
-                        reason: "must lie in (0, 1)",
-                    });
+                for (name, value) in [("min_kinematic", self.min_kinematic), ("min_extended", self.min_extended)] {
+                    let valid = value > 0.0 && value < 1.0;
+                    if !valid {
+                        return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
+                            name,
+                            value,
+                            reason: "must lie in (0, 1)",
+                        });
+                    }
                 }
                 if !q.iter().chain(xdot.iter()).all(|x| x.is_finite()) {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::NonFinite("q or ẋ"));
                 }
-                let (qd, det, bound) = qdot_with_bound(q, xdot);
-                let relative = det.abs() / bound;
-                let regular = relative > self.min_relative_det;
-                if !regular {
-                    return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic { det });
-                }
+                let (qd, det, guard) = qdot_guarded(q, xdot);
+                guard.check(self.min_kinematic, self.min_extended, det)?;
                 if !qd.iter().all(|x| x.is_finite()) {
                     return ::core::result::Result::Err(::kinsym::solve::SolveError::NonFiniteResult("q̇"));
                 }

@@ -55,6 +55,10 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
 }
 /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
 /// determinant relative: `det_je / bound` lies in [−1, 1].
+///
+/// Superseded as a regularity test by [`qdot_guarded`]: the relative determinant is a
+/// product over n rows and falls far below any threshold on long arms whose J_e is well
+/// conditioned.
 #[must_use]
 #[inline]
 pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
@@ -97,6 +101,151 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let qdot2 = t17 * ((t19 * t7) - (t20 * t7));
     let qdot3 = t17 * ((t20 * t11) - (t19 * t11));
     ([qdot1, qdot2, qdot3], 2.0 * t16, t22 * (((t7 * t7) + (t11 * t11)).sqrt()))
+}
+/// [`qdot`] with det J_e and the singularity measures at q, sharing its work: `(q̇, det J_e, guard)`.
+///
+/// `guard` holds [`singularity_guard`]`(q)`: `guard.distance()` gives μ_K, the kinematic measure of J, and μ_E, that of J_e with unit rows (see `kinsym::solve::singularity` for the definitions and their bounds against the condition numbers); `guard.check(…)` compares them with thresholds, as [`Solver`] does. Branch-free.
+///
+/// Cost: 3 sin_cos, 50 add/sub, 88 mul, 2 div, 2 neg, 0 other functions (142 arithmetic ops).
+#[must_use]
+#[inline]
+pub fn qdot_guarded(
+    q: &[f64; 3],
+    xdot: &[f64; 2],
+) -> ([f64; 3], f64, ::kinsym::solve::singularity::Guard) {
+    let [q1, q2, q3] = *q;
+    let [xdot1, xdot2] = *xdot;
+    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24,
+    t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
+    ]: [f64; 51];
+    (s3, c3) = q3.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    t1 = s2 * c3;
+    t2 = c2 * s3;
+    s23 = t1 + t2;
+    t3 = s3 * s3;
+    t4 = s2 * s2;
+    t5 = t3 * s23;
+    t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
+    t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
+    (s1, c1) = q1.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t8 = s12 + s123;
+    t9 = -t8;
+    t10 = ((((2.0 * t4) * s3) + ((3.0 * t4) * s23)) + (t2 * c3)) - s3;
+    t11 = (t10 - t5) - (2.0 * t1);
+    t12 = c12 + c123;
+    t13 = (s1 + s12) + s123;
+    t14 = -t13;
+    t15 = (c1 + c12) + c123;
+    t16 = (t14 * t12) - (t15 * t9);
+    t17 = (c123 * t14) + (s123 * t15);
+    t18 = (t16 * t7) - (t17 * t11);
+    t19 = 1.0 / t18;
+    t20 = t19
+        * ((xdot1 * ((t12 * t7) - (c123 * t11))) - (xdot2 * ((t9 * t7) + (s123 * t11))));
+    t21 = t14 * xdot2;
+    t22 = t15 * xdot1;
+    t23 = (c123 * t9) + (s123 * t12);
+    t24 = ((t23 * t23) + (t17 * t17)) + (t16 * t16);
+    t25 = t13 * t13;
+    t26 = c123 * c123;
+    t27 = s123 * s123;
+    t28 = t8 * t8;
+    t29 = (t12 * t12) + (t15 * t15);
+    t30 = (((t29 + t25) + t26) + t27) + t28;
+    t31 = (c123 * t7) + (t12 * t11);
+    t32 = (t25 + t27) + t28;
+    t33 = (t9 * t11) - (s123 * t7);
+    t34 = ((t9 * t12) + (t15 * t14)) - (s123 * c123);
+    t35 = (t32 * t31) - (t34 * t33);
+    t36 = t29 + t26;
+    t37 = 1.0 / t24;
+    t38 = t37 * t37;
+    t39 = (t36 * t33) - (t34 * t31);
+    t40 = ((((t38 * t36) * (t35 * t35)) + ((t38 * t32) * (t39 * t39))) + (t7 * t7))
+        + (t11 * t11);
+    let qdot1 = t20;
+    let qdot2 = t19 * ((t21 * t7) - (t22 * t7));
+    let qdot3 = t19 * ((t22 * t11) - (t21 * t11));
+    let guard = ::kinsym::solve::singularity::Guard {
+        kinematic_num: 2.0 * t24,
+        kinematic_den: t30 * t30,
+        inverse_norm_sq: ((t24 * (t19 * t19)) * t40) + (((2.0 * t37) * t32) * t36),
+    };
+    ([qdot1, qdot2, qdot3], 2.0 * t18, guard)
+}
+/// The three guard values at q (see `kinsym::solve::singularity::Guard`), without a
+/// root or a division of their own.
+#[must_use]
+pub fn singularity_guard(q: &[f64; 3]) -> ::kinsym::solve::singularity::Guard {
+    let [q1, q2, q3] = *q;
+    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2, t3, t4, t5, t6, t7, t8,
+    t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, s23, t19, t20, t21, t22, t23, t24,
+    t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]: [f64; 47];
+    (s1, c1) = q1.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    (s3, c3) = q3.sin_cos();
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t1 = s12 + s123;
+    t2 = -t1;
+    t3 = c12 + c123;
+    t4 = (c123 * t2) + (s123 * t3);
+    t5 = (s1 + s12) + s123;
+    t6 = -t5;
+    t7 = (c1 + c12) + c123;
+    t8 = (c123 * t6) + (s123 * t7);
+    t9 = (t6 * t3) - (t7 * t2);
+    t10 = ((t4 * t4) + (t8 * t8)) + (t9 * t9);
+    t11 = t5 * t5;
+    t12 = c123 * c123;
+    t13 = s123 * s123;
+    t14 = t1 * t1;
+    t15 = (t3 * t3) + (t7 * t7);
+    t16 = (((t15 + t11) + t12) + t13) + t14;
+    t17 = s2 * c3;
+    t18 = c2 * s3;
+    s23 = t17 + t18;
+    t19 = s3 * s3;
+    t20 = s2 * s2;
+    t21 = t19 * s23;
+    t22 = ((s2 + ((2.0 * c2) * s3)) + (t20 * s23)) - ((s2 * c2) * c3);
+    t23 = (t22 - (2.0 * (s2 * t19))) - (3.0 * t21);
+    t24 = ((((2.0 * t20) * s3) + ((3.0 * t20) * s23)) + (t18 * c3)) - s3;
+    t25 = (t24 - t21) - (2.0 * t17);
+    t26 = (c123 * t23) + (t3 * t25);
+    t27 = (t11 + t13) + t14;
+    t28 = (t2 * t25) - (s123 * t23);
+    t29 = ((t2 * t3) + (t7 * t6)) - (s123 * c123);
+    t30 = (t27 * t26) - (t29 * t28);
+    t31 = t15 + t12;
+    t32 = 1.0 / t10;
+    t33 = t32 * t32;
+    t34 = (t31 * t28) - (t29 * t26);
+    t35 = ((((t33 * t31) * (t30 * t30)) + ((t33 * t27) * (t34 * t34))) + (t23 * t23))
+        + (t25 * t25);
+    t36 = 1.0 / ((t9 * t23) - (t8 * t25));
+    ::kinsym::solve::singularity::Guard {
+        kinematic_num: 2.0 * t10,
+        kinematic_den: t16 * t16,
+        inverse_norm_sq: ((t10 * (t36 * t36)) * t35) + (((2.0 * t32) * t27) * t31),
+    }
+}
+/// How far q is from a singularity: μ_K (J; 0 at a kinematic singularity, at most 1/√m) and μ_E (J_e with unit rows; 0 wherever J_e is singular, at most 1/√n), scale-free and within a factor √m and √n of the reciprocal condition numbers (`kinsym::solve::singularity`). A controller can slow down or switch laws as they fall. Never NaN.
+///
+/// Cost: 3 sin_cos, 45 add/sub, 72 mul, 2 div, 2 neg, 0 other functions (121 arithmetic ops).
+#[must_use]
+pub fn singularity_distance(
+    q: &[f64; 3],
+) -> ::kinsym::solve::singularity::SingularityDistance {
+    singularity_guard(q).distance()
 }
 /// The task Jacobian J, row-major (m rows of n entries): ẋ = J·q̇, and row
 /// `jacobian(q)[i]` gives entry i of ẋ = (ẋ, ẏ), the velocity of the tip point in the base xy plane.
@@ -163,47 +312,56 @@ pub fn extended_jacobian(q: &[f64; 3]) -> [[f64; 3]; 3] {
         [0.0, 2.0 * ((t6 - t5) - (2.0 * t2)), t8],
     ]
 }
-/// The safe form of [`qdot`]: an error instead of a non-finite velocity.
+/// The safe form of [`qdot`]: an error instead of a non-finite velocity, and a
+/// kinematic singularity told from an algorithmic one by the scale-free measures of
+/// [`singularity_distance`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solver {
-    /// The smallest accepted |det J_e| relative to Hadamard's bound (in (0, 1)).
-    pub min_relative_det: f64,
+    /// The smallest accepted μ_K (J); default 1e-8
+    /// (`kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC`).
+    pub min_kinematic: f64,
+    /// The smallest accepted μ_E (J_e with unit rows); default 1e-8
+    /// (`kinsym::solve::singularity::DEFAULT_MIN_EXTENDED`).
+    pub min_extended: f64,
 }
 impl Default for Solver {
     fn default() -> Self {
-        Solver { min_relative_det: 1e-10 }
+        Solver {
+            min_kinematic: ::kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC,
+            min_extended: ::kinsym::solve::singularity::DEFAULT_MIN_EXTENDED,
+        }
     }
 }
 impl Solver {
-    /// q̇ at q for the task velocity ẋ, or why it cannot be had: `min_relative_det` outside
-    /// (0, 1), a non-finite input, |det J_e| below `min_relative_det` times its bound (an
-    /// algorithmic or kinematic singularity), or a q̇ that overflows.
+    /// q̇ at q for the task velocity ẋ, or why it cannot be had: a threshold outside
+    /// (0, 1), a non-finite input, μ_K below `min_kinematic` (a kinematic singularity:
+    /// J has nearly lost rank), μ_E below `min_extended` with J regular (an algorithmic
+    /// one), or a q̇ that overflows. The errors carry the measure and the threshold.
     pub fn solve(
         &self,
         q: &[f64; 3],
         xdot: &[f64; 2],
     ) -> ::core::result::Result<[f64; 3], ::kinsym::solve::SolveError> {
-        let valid = self.min_relative_det > 0.0 && self.min_relative_det < 1.0;
-        if !valid {
-            return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
-                name: "min_relative_det",
-                value: self.min_relative_det,
-                reason: "must lie in (0, 1)",
-            });
+        for (name, value) in [
+            ("min_kinematic", self.min_kinematic),
+            ("min_extended", self.min_extended),
+        ] {
+            let valid = value > 0.0 && value < 1.0;
+            if !valid {
+                return ::core::result::Result::Err(::kinsym::solve::SolveError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "must lie in (0, 1)",
+                });
+            }
         }
         if !q.iter().chain(xdot.iter()).all(|x| x.is_finite()) {
             return ::core::result::Result::Err(
                 ::kinsym::solve::SolveError::NonFinite("q or ẋ"),
             );
         }
-        let (qd, det, bound) = qdot_with_bound(q, xdot);
-        let relative = det.abs() / bound;
-        let regular = relative > self.min_relative_det;
-        if !regular {
-            return ::core::result::Result::Err(::kinsym::solve::SolveError::Algorithmic {
-                det,
-            });
-        }
+        let (qd, det, guard) = qdot_guarded(q, xdot);
+        guard.check(self.min_kinematic, self.min_extended, det)?;
         if !qd.iter().all(|x| x.is_finite()) {
             return ::core::result::Result::Err(
                 ::kinsym::solve::SolveError::NonFiniteResult("q̇"),

@@ -7,6 +7,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::law::{classify, finite_qdot};
 use super::linalg::is_singular;
+use super::singularity::{algorithmic, kinematic_measure};
 use super::{check_finite, SolveError};
 
 /// Relative size below which a pivot counts as zero: a few hundred ulps of the matrix scale.
@@ -31,7 +32,7 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
     let det = lu.determinant();
     // Kinematic when J (the first m rows) has lost rank, algorithmic otherwise (Prop. 4.2):
     // the classification every other law uses.
-    let singular = || classify(&je.rows(0, xdot.len()).into_owned(), det, SINGULAR_RELATIVE);
+    let singular = || classify(je, xdot.len(), det, SINGULAR_RELATIVE);
     // Relative to Hadamard's bound Π‖row‖, not to ‖J_e‖ⁿ: the rows of J and of ∂G/∂q have
     // their own units and scales, and a well-conditioned J_e with rows of very different
     // sizes is not singular.
@@ -43,7 +44,8 @@ pub fn extended_jacobian_qdot(je: &DMatrix<f64>, xdot: &[f64]) -> Result<DVector
 
 /// J scaled by a power of two (exact) to entries of order 1, so that a perfectly conditioned J
 /// of entries 1e150 or 1e-160 neither overflows nor underflows, with the scale; fails with the
-/// kinematic test σ_min ≤ 3·10⁻⁷ ‖J‖_F, which the scaling leaves unchanged.
+/// kinematic test μ_K < 3·10⁻⁷ (`singularity::kinematic_measure`), which the scaling leaves
+/// unchanged.
 fn scaled_full_rank(j: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64), SolveError> {
     let (m, n) = j.shape();
     if m == 0 || m >= n {
@@ -54,14 +56,15 @@ fn scaled_full_rank(j: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64), SolveError>
     check_finite(j, "J")?;
     let amax = j.amax();
     if amax == 0.0 {
-        return Err(SolveError::Kinematic { sigma_min: 0.0 });
+        return Err(SolveError::Kinematic { measure: 0.0, threshold: SINGULAR_RELATIVE.sqrt() });
     }
     // 2^k with 2^k ≤ amax < 2^(k+1): multiplying by its inverse is exact.
     let scale = 2f64.powi(amax.log2().floor() as i32);
     let scaled = j / scale;
-    let sigma_min = scaled.singular_values().min();
-    if sigma_min <= SINGULAR_RELATIVE.sqrt() * scaled.norm() {
-        return Err(SolveError::Kinematic { sigma_min: sigma_min * scale });
+    // μ_K does not change with the scale.
+    let measure = kinematic_measure(&scaled);
+    if measure < SINGULAR_RELATIVE.sqrt() {
+        return Err(SolveError::Kinematic { measure, threshold: SINGULAR_RELATIVE.sqrt() });
     }
     Ok((scaled, scale))
 }
@@ -187,8 +190,13 @@ pub fn generalized_inverse_qdot(
     // units and scale.
     let singular = || {
         if j.nrows() + dg.nrows() != j.ncols() {
-            // Z is not a full basis: no square J_e to speak of.
-            return SolveError::Algorithmic { det };
+            // Z is not a full basis: no square J_e to speak of; the measure is the ratio the
+            // test below read.
+            return SolveError::Algorithmic {
+                det,
+                measure: det.abs() / bound,
+                threshold: SINGULAR_RELATIVE,
+            };
         }
         let je = DMatrix::from_fn(j.ncols(), j.ncols(), |i, c| {
             if i < j.nrows() {
@@ -197,7 +205,7 @@ pub fn generalized_inverse_qdot(
                 dg[(i - j.nrows(), c)]
             }
         });
-        SolveError::Algorithmic { det: je.determinant() }
+        algorithmic(&je, je.determinant(), SINGULAR_RELATIVE)
     };
     if det.abs() <= SINGULAR_RELATIVE * bound {
         return Err(singular());
@@ -224,12 +232,15 @@ mod tests {
         let dependent =
             DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]);
         let e = super::extended_jacobian_qdot(&dependent, &[1.0, 0.0]).unwrap_err();
-        assert!(matches!(e, SolveError::Algorithmic { det } if det == 0.0), "{e}");
+        assert!(matches!(e, SolveError::Algorithmic { det, .. } if det == 0.0), "{e}");
         let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
         let z = DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1e-3]);
         let dg = DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 1e-14]);
         let e = super::generalized_inverse_qdot(&j, &z, &dg, &[1.0, 0.0]).unwrap_err();
-        assert!(matches!(e, SolveError::Algorithmic { det } if (det - 1e-14).abs() < 1e-28), "{e}");
+        assert!(
+            matches!(e, SolveError::Algorithmic { det, .. } if (det - 1e-14).abs() < 1e-28),
+            "{e}"
+        );
         // A regular J_e solves: J_e q̇ = [ẋ; 0].
         let regular = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
         let q = super::extended_jacobian_qdot(&regular, &[1.0, 2.0]).unwrap();

@@ -7,7 +7,8 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
-use super::linalg::{det_in_place, hadamard_ratio, is_singular, lu_solve_in_place, singular_range};
+use super::linalg::{det_in_place, hadamard_ratio, is_singular, lu_solve_in_place};
+use super::singularity::singularity_distance;
 use super::{check_finite, check_len, Regularity, SolveError, SolverAlloc, TaskFunction};
 
 /// A law's dimensions: n joints and m task coordinates, so r = n − m constraint rows.
@@ -110,17 +111,24 @@ where
     }
 }
 
-/// The error for a singular J_e: kinematic when J itself is rank deficient (Prop. 4.2's
-/// "J has full rank" fails), algorithmic otherwise.
-pub(crate) fn classify<R: Dim, C: Dim>(j: &OMatrix<f64, R, C>, det: f64, ratio: f64) -> SolveError
+/// The error for a J_e found singular at `ratio` (μ_E below it): kinematic when J, its first
+/// `m` rows, is itself nearly rank deficient (μ_K < √ratio: Prop. 4.2's "J has full rank"
+/// fails), algorithmic otherwise; each with its measure and threshold.
+pub(crate) fn classify<N: Dim>(
+    je: &OMatrix<f64, N, N>,
+    m: usize,
+    det: f64,
+    ratio: f64,
+) -> SolveError
 where
-    DefaultAllocator: Allocator<R, C>,
+    DefaultAllocator: Allocator<N, N>,
 {
-    let (sigma_min, sigma_max) = singular_range(j);
-    if sigma_max == 0.0 || sigma_min <= ratio.sqrt() * sigma_max {
-        SolveError::Kinematic { sigma_min }
+    let distance = singularity_distance(je, m);
+    let threshold = ratio.sqrt();
+    if distance.kinematic < threshold {
+        SolveError::Kinematic { measure: distance.kinematic, threshold }
     } else {
-        SolveError::Algorithmic { det }
+        SolveError::Algorithmic { det, measure: distance.extended, threshold: ratio }
     }
 }
 
@@ -144,7 +152,7 @@ where
     let original = je.clone();
     let det = lu_solve_in_place(&mut je, &mut rhs);
     if is_singular(det, &original, ratio) {
-        return Err(classify(&original.rows(0, m).into_owned(), det, ratio));
+        return Err(classify(&original, m, det, ratio));
     }
     finite_qdot(rhs)
 }

@@ -121,36 +121,25 @@ where
     ratio
 }
 
-/// Whether a square matrix with determinant `det` counts as singular at `ratio`. Above `ratio`
-/// its [`hadamard_ratio`] says regular at no extra cost (the common case). Below, the rows may
-/// only be far from orthogonal, as the constraint rows of long arms are (a planar 12R's J_e of
-/// condition 1.4e3 has a Hadamard ratio near 1e-26), so the reciprocal condition number
-/// σ_min/σ_max of the matrix with its rows scaled to unit length decides: singular when it too
-/// is at most `ratio`. A non-finite determinant or a zero row is singular.
-pub fn is_singular<R: Dim, C: Dim>(det: f64, a: &OMatrix<f64, R, C>, ratio: f64) -> bool
+/// Whether a square matrix with determinant `det` counts as singular at `ratio`: when its μ_E
+/// ([`super::singularity::extended_measure`], 1/‖Â⁻¹‖_F with unit rows) is below `ratio`. The
+/// [`hadamard_ratio`] decides the common regular case without an SVD: |det Â| = Πσᵢ ≤
+/// σ_n·n^((n−1)/2) and σ_n ≤ √n·μ_E, so a Hadamard ratio above ratio·n^(n/2) implies μ_E > ratio.
+/// Below that the rows may only be far from orthogonal, as the constraint rows of long arms
+/// are (a planar 12R's J_e of condition 1.4e3 has a Hadamard ratio near 1e-26), and μ_E
+/// decides. A non-finite determinant or a zero row is singular.
+pub fn is_singular<N: Dim>(det: f64, a: &OMatrix<f64, N, N>, ratio: f64) -> bool
 where
-    DefaultAllocator: Allocator<R, C>,
+    DefaultAllocator: Allocator<N, N>,
 {
     if !det.is_finite() {
         return true;
     }
-    if hadamard_ratio(det, a) > ratio {
+    let n = a.nrows() as f64;
+    if hadamard_ratio(det, a) > ratio * n.powf(0.5 * n) {
         return false;
     }
-    let (rows, cols) = a.shape();
-    let mut scaled = DMatrix::zeros(rows, cols);
-    for (i, row) in a.row_iter().enumerate() {
-        let norm = row.norm();
-        if !(norm > 0.0 && norm.is_finite()) {
-            return true;
-        }
-        for (j, &x) in row.iter().enumerate() {
-            scaled[(i, j)] = x / norm;
-        }
-    }
-    let s = scaled.singular_values();
-    let (lo, hi) = (s.min(), s.max());
-    !(hi > 0.0 && lo / hi > ratio)
+    super::singularity::extended_measure(a) < ratio
 }
 
 /// A basis of the null space of an m×n matrix `j` (m < n), in the first r = n − m columns of
@@ -200,20 +189,6 @@ pub fn sigma_min(a: &DMatrix<f64>) -> f64 {
         return 0.0;
     }
     a.singular_values().min()
-}
-
-/// The smallest and largest singular values of a matrix of any dimensions, through a dynamic
-/// copy (used on error paths and for metrics, not on the hot path).
-pub(crate) fn singular_range<R: Dim, C: Dim>(a: &OMatrix<f64, R, C>) -> (f64, f64)
-where
-    DefaultAllocator: Allocator<R, C>,
-{
-    let d = DMatrix::from_iterator(a.nrows(), a.ncols(), a.iter().copied());
-    if d.is_empty() {
-        return (0.0, 0.0);
-    }
-    let s = d.singular_values();
-    (s.min(), s.max())
 }
 
 #[cfg(test)]

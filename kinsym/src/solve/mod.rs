@@ -68,29 +68,38 @@ pub use task::{
     WithGradient,
 };
 
-/// The default threshold below which a matrix counts as singular, as a dimensionless ratio:
-/// σ_min(J)/σ_max(J) for J, and for J_e the Hadamard ratio |det J_e| / Π‖row‖ (which is 1 for
-/// orthogonal rows and 0 for dependent ones, whatever the units of the rows) together with,
-/// where that is small, σ_min/σ_max of J_e with unit rows ([`is_singular`]). 1e-10 means the
-/// configuration is within about 1e-10 rad of the singular set, where q̇ ≈ 1e10·ẋ is
-/// meaningless anyway.
+/// The default threshold below which a matrix counts as singular for the interpreted laws, on
+/// the scale-free measures of [`singularity`]: J_e is singular when μ_E < ratio
+/// ([`is_singular`]; Hadamard's ratio |det J_e| / Π‖row‖ only shortcuts the regular case), and
+/// J when μ_K < √ratio. 1e-10 means the configuration is within about 1e-10 rad of the singular
+/// set, where q̇ ≈ 1e10·ẋ is meaningless anyway.
 pub const DEFAULT_SINGULAR_RATIO: f64 = 1e-10;
 
 /// Why a velocity could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SolveError {
-    /// J is rank deficient: a kinematic singularity (σ_min of J is given).
-    #[error("kinematic singularity: smallest singular value of J is {sigma_min:e}")]
+    /// J is (nearly) rank deficient: a kinematic singularity. Move the task, not the
+    /// objective. The measure is μ_K of [`singularity`] (0 when J has lost rank).
+    #[error(
+        "kinematic singularity: J has nearly lost rank: μ_K = {measure:e} below {threshold:e}"
+    )]
     Kinematic {
-        /// The smallest singular value of J.
-        sigma_min: f64,
+        /// μ_K = √m / (‖J‖_F ‖J⁺‖_F) at the configuration.
+        measure: f64,
+        /// The smallest μ_K the solver accepts.
+        threshold: f64,
     },
-    /// J has full rank but J_e is singular: an algorithmic singularity (Prop. 4.2).
-    #[error("algorithmic singularity: det J_e = {det:e}")]
+    /// J has full rank but J_e is (nearly) singular: an algorithmic singularity (Prop. 4.2),
+    /// where ∂G/∂q falls into J's row space. The measure is μ_E of [`singularity`].
+    #[error("algorithmic singularity: J is regular but J_e is not: μ_E = {measure:e} below {threshold:e}, det J_e = {det:e}")]
     Algorithmic {
         /// The determinant of J_e.
         det: f64,
+        /// μ_E = 1/‖Ĵ_e⁻¹‖_F (J_e with unit rows) at the configuration.
+        measure: f64,
+        /// The smallest μ_E the solver accepts.
+        threshold: f64,
     },
     /// An input (q, ẋ or a matrix entry) is NaN or infinite.
     #[error("non-finite input: {0}")]
@@ -219,13 +228,14 @@ where
 ///
 /// Write the type as [`SolverOf<Planar3r>`](SolverOf) (or `<Planar3r as Derived>::Solver`);
 /// `Planar3r::solver()` returns one. It is the generated `Solver` of `kinsym emit`: a public
-/// `min_relative_det`, `solve(&q, &xdot)` on arrays, and [`VelocitySolver`] on static nalgebra
+/// `min_kinematic` and `min_extended` (the thresholds of [`singularity`]'s measures),
+/// `solve(&q, &xdot)` on arrays, and [`VelocitySolver`] on static nalgebra
 /// vectors (`VelocitySolver<Const<n>, Const<m>>`).
 ///
 /// A controller holds one as `law: kinsym::SolverOf<Planar3r>` (kinsym-derive's documentation
 /// has the example, compiled).
 pub trait Derived {
-    /// The generated solver; `Default` accepts |det J_e| down to 1e-10 of Hadamard's bound.
+    /// The generated solver; `Default` accepts μ_K and μ_E down to 1e-8.
     type Solver: Clone + Copy + std::fmt::Debug + Default + PartialEq;
 }
 

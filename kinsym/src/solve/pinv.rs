@@ -6,6 +6,7 @@ use nalgebra::{DefaultAllocator, Dim, DimMin, DimMinimum, DimSub, OMatrix, OVect
 
 use super::law::{finite_qdot, task_law_accessors, Shape};
 use super::linalg::SvdAlloc;
+use super::singularity::kinematic_measure_of;
 use super::{
     check_finite, SolveError, SolverAlloc, TaskFunction, VelocitySolver, DEFAULT_SINGULAR_RATIO,
 };
@@ -103,10 +104,12 @@ where
         Ok(SvdAt { svd, sigma_min, sigma_max })
     }
 
-    /// [`SolveError::Kinematic`] when σ_min ≤ ratio·σ_max (or J = 0).
+    /// [`SolveError::Kinematic`] when μ_K < ratio (`singularity::kinematic_measure`; J = 0
+    /// included).
     pub(crate) fn regular(self, ratio: f64) -> Result<Self, SolveError> {
-        if self.sigma_max == 0.0 || self.sigma_min <= ratio * self.sigma_max {
-            return Err(SolveError::Kinematic { sigma_min: self.sigma_min });
+        let measure = kinematic_measure_of(self.svd.singular_values.as_slice());
+        if self.sigma_max == 0.0 || measure < ratio {
+            return Err(SolveError::Kinematic { measure, threshold: ratio });
         }
         Ok(self)
     }
@@ -183,7 +186,7 @@ mod tests {
         let law = PseudoInverse::new(planar3r_task());
         // Stretched out: q2 = q3 = 0 is a kinematic singularity.
         let err = law.qdot(&Vector3::new(0.2, 0.0, 0.0), &Vector2::new(0.1, 0.0)).unwrap_err();
-        assert!(matches!(err, SolveError::Kinematic { sigma_min } if sigma_min < 1e-9));
+        assert!(matches!(err, SolveError::Kinematic { measure, .. } if measure < 1e-9));
         let err = law.qdot(&Vector3::new(0.2, 1.0, 1.0), &Vector2::new(f64::NAN, 0.0));
         assert_eq!(err, Err(SolveError::NonFinite("ẋ")));
         let err = law.qdot(&Vector3::new(0.2, 1.0, f64::INFINITY), &Vector2::new(0.0, 0.0));

@@ -27,6 +27,8 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix};
 
+use super::SolveError;
+
 /// The default smallest accepted kinematic measure μ_K: 1e-8, about where q̇ ≈ 1e8·ẋ, whose
 /// relative rounding error in f64 (1e-16 times the condition number) reaches 1e-8.
 pub const DEFAULT_MIN_KINEMATIC: f64 = 1e-8;
@@ -42,6 +44,72 @@ pub struct SingularityDistance {
     /// μ_E = 1/‖Ĵ_e⁻¹‖_F with unit rows, in [0, 1/√n]: 0 where J_e is singular (kinematic or
     /// algorithmic).
     pub extended: f64,
+}
+
+/// The three values generated code computes for the measures, without square roots or
+/// divisions: μ_K² = `kinematic_num / kinematic_den` (m·det JJᵀ over tr JJᵀ · tr adj JJᵀ) and
+/// μ_E² = 1 / `inverse_norm_sq` (‖Ĵ_e⁻¹‖_F²). [`Guard::check`] compares them with thresholds by
+/// multiplications; [`Guard::distance`] takes the roots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guard {
+    /// m·det JJᵀ (by Cauchy–Binet).
+    pub kinematic_num: f64,
+    /// tr JJᵀ · tr adj JJᵀ.
+    pub kinematic_den: f64,
+    /// ‖Ĵ_e⁻¹‖_F² (infinite where J_e is singular).
+    pub inverse_norm_sq: f64,
+}
+
+impl Guard {
+    /// μ_K and μ_E. A NaN (0/0 at an exactly singular J) or a negative value from rounding
+    /// gives 0, an infinite ‖Ĵ_e⁻¹‖_F² gives μ_E = 0: never NaN.
+    #[must_use]
+    pub fn distance(&self) -> SingularityDistance {
+        // `f64::max` returns the other operand for NaN.
+        SingularityDistance {
+            kinematic: (self.kinematic_num / self.kinematic_den).max(0.0).sqrt(),
+            extended: (1.0 / self.inverse_norm_sq).max(0.0).sqrt(),
+        }
+    }
+
+    /// `Ok` when μ_K ≥ `min_kinematic` and μ_E ≥ `min_extended` (tested as
+    /// num ≥ t²·den and S·t² ≤ 1: no root, no division); otherwise
+    /// [`SolveError::Kinematic`] when μ_K is below its threshold, else
+    /// [`SolveError::Algorithmic`] (J regular, J_e not) with `det` = det J_e, each with the
+    /// measure and the threshold. NaN fails.
+    pub fn check(&self, min_kinematic: f64, min_extended: f64, det: f64) -> Result<(), SolveError> {
+        let kinematic = self.kinematic_num >= min_kinematic * min_kinematic * self.kinematic_den;
+        let extended = self.inverse_norm_sq * (min_extended * min_extended) <= 1.0;
+        if kinematic && extended {
+            return Ok(());
+        }
+        let d = self.distance();
+        if !kinematic {
+            Err(SolveError::Kinematic { measure: d.kinematic, threshold: min_kinematic })
+        } else {
+            Err(SolveError::Algorithmic { det, measure: d.extended, threshold: min_extended })
+        }
+    }
+}
+
+/// μ_K from J's singular values (m of them, m ≤ n); 0 when one is 0 or any is not finite.
+pub fn kinematic_measure_of(singular_values: &[f64]) -> f64 {
+    let sum_sq: f64 = singular_values.iter().map(|v| v * v).sum();
+    let sum_inv_sq: f64 = singular_values.iter().map(|v| 1.0 / (v * v)).sum();
+    let mu = (singular_values.len() as f64 / (sum_sq * sum_inv_sq)).sqrt();
+    if mu.is_finite() {
+        mu
+    } else {
+        0.0
+    }
+}
+
+/// [`SolveError::Algorithmic`] for a J_e found singular by a test at `threshold`, with its μ_E.
+pub(crate) fn algorithmic<N: Dim>(je: &OMatrix<f64, N, N>, det: f64, threshold: f64) -> SolveError
+where
+    DefaultAllocator: Allocator<N, N>,
+{
+    SolveError::Algorithmic { det, measure: extended_measure(je), threshold }
 }
 
 /// The singular values of `a` (real, as nalgebra returns them), in a dynamic vector.
@@ -61,16 +129,7 @@ where
     if !j.iter().all(|v| v.is_finite()) || j.nrows() == 0 {
         return 0.0;
     }
-    let s = singular_values(j);
-    let sum_sq: f64 = s.iter().map(|v| v * v).sum();
-    let sum_inv_sq: f64 = s.iter().map(|v| 1.0 / (v * v)).sum();
-    let m = j.nrows() as f64;
-    let mu = (m / (sum_sq * sum_inv_sq)).sqrt();
-    if mu.is_finite() {
-        mu
-    } else {
-        0.0
-    }
+    kinematic_measure_of(&singular_values(j))
 }
 
 /// μ_E of a square J_e: 0 for a singular or non-finite J_e, or one with a zero row.

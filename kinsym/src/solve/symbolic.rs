@@ -16,6 +16,7 @@ use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OVector, U1};
 use super::dense::generalized_inverse_solve;
 use super::law::{classify, finite_qdot, with_zero_rows, Shape};
 use super::linalg::{hadamard_ratio, is_singular, lu_solve_in_place};
+use super::singularity::algorithmic;
 use super::{
     check_finite, ConstrainedSolver, Linearization, Model, Regularity, SolveError, SolverAlloc,
     TapeFunction, TapeKinematics, TaskFunction, TaskKind, TaskPoint, VelocitySolver,
@@ -97,10 +98,7 @@ impl Compiled {
         let e = self.at(q)?;
         self.shape.check_rows(rows)?;
         if is_singular(e.det_je, &e.extended_jacobian, ratio) {
-            return Err(match classify(&e.jacobian, e.det_je, ratio) {
-                SolveError::Algorithmic { .. } => SolveError::Algorithmic { det: e.det_je },
-                kinematic => kinematic,
-            });
+            return Err(classify(&e.extended_jacobian, self.shape.m, e.det_je, ratio));
         }
         Ok(e)
     }
@@ -136,7 +134,7 @@ impl ExtendedJacobian {
         let mut je = e.extended_jacobian.clone();
         let det = lu_solve_in_place(&mut je, &mut rhs);
         if det == 0.0 {
-            return Err(SolveError::Algorithmic { det: e.det_je });
+            return Err(algorithmic(&e.extended_jacobian, e.det_je, self.ratio));
         }
         Ok(to_output(q, &finite_qdot(rhs)?))
     }
@@ -266,7 +264,7 @@ impl GeneralizedInverse {
             &e.constraint_grad,
             &x,
             &DVector::from_column_slice(rows),
-            || SolveError::Algorithmic { det: e.det_je },
+            || algorithmic(&e.extended_jacobian, e.det_je, self.ratio),
         )?;
         Ok(to_output(q, &finite_qdot(qdot)?))
     }

@@ -22,6 +22,7 @@ use nalgebra::DVector;
 
 use super::integrate::{dormand_prince, rk4, Integrator, Rhs};
 use super::{Path, TrajectoryError};
+use crate::solve::singularity::singularity_distance;
 use crate::solve::{ConstrainedSolver, Model, SolveError, VelocitySolver};
 
 /// What to do when a joint leaves its limits.
@@ -487,13 +488,20 @@ impl Context<'_> {
     /// The error for a singular extended matrix at time t: kinematic when J is rank deficient
     /// at q, algorithmic (Prop. 4.2) otherwise.
     fn singular(&self, time: f64, q: Option<&DVector<f64>>, det: f64) -> TrajectoryError {
-        let kinematic = q.and_then(|q| self.model.linearize(q).ok()).and_then(|l| {
-            let s = l.jacobian.singular_values();
-            (s.min() <= 1e-6 * s.max()).then(|| s.min())
-        });
-        let source = match kinematic {
-            Some(sigma_min) => SolveError::Kinematic { sigma_min },
-            None => SolveError::Algorithmic { det },
+        // The measures of `solve::singularity`; J counts as rank deficient below μ_K = 1e-6.
+        const KINEMATIC: f64 = 1e-6;
+        let distance = q
+            .and_then(|q| self.model.linearize(q).ok())
+            .map(|l| singularity_distance(&l.extended_jacobian(), l.jacobian.nrows()));
+        let source = match distance {
+            Some(d) if d.kinematic < KINEMATIC => {
+                SolveError::Kinematic { measure: d.kinematic, threshold: KINEMATIC }
+            }
+            _ => SolveError::Algorithmic {
+                det,
+                measure: distance.map_or(0.0, |d| d.extended),
+                threshold: self.options.singular_ratio,
+            },
         };
         TrajectoryError::Solve { time, source }
     }
@@ -838,7 +846,7 @@ mod tests {
         let line = Polyline::segment(&[1.2, 0.3], &[-1.2, -0.3], TAU).unwrap();
         let (laws, law, q0) = planar3r_on(&line, [0.3, 1.4, 1.4]);
         let run = simulate(&*law, laws.model(), &line, &q0, &Options::default()).unwrap();
-        let Some(TrajectoryError::Solve { source: SolveError::Algorithmic { det }, .. }) =
+        let Some(TrajectoryError::Solve { source: SolveError::Algorithmic { det, .. }, .. }) =
             run.stopped
         else {
             panic!("{:?}", run.stopped)
