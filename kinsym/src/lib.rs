@@ -33,6 +33,8 @@ pub mod angle;
 #[cfg(feature = "symbolic")]
 pub mod atomic_write;
 #[cfg(feature = "symbolic")]
+pub mod certify;
+#[cfg(feature = "symbolic")]
 pub mod derivation;
 #[cfg(feature = "symbolic")]
 pub mod diagnostic;

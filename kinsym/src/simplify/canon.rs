@@ -51,6 +51,11 @@ fn max_exponent(p: &Poly) -> i64 {
         .unwrap_or(0)
 }
 
+/// The most variables in one monomial of `p`.
+fn max_width(p: &Poly) -> usize {
+    p.terms().iter().map(|(m, _)| m.pairs().len()).max().unwrap_or(0)
+}
+
 /// The largest coefficient, in bits, that a product or power may produce: `√0.46^5555501`
 /// asked for 0.46^2777750 exactly, 10⁷ bits, which took minutes (fuzz: `simplify_parse`).
 const MAX_POWER_BITS: u64 = 1 << 16;
@@ -73,6 +78,11 @@ pub(crate) struct Canon<'g> {
     /// Set when a denominator grew, so that the pass must start again.
     restart: bool,
     term_limit: usize,
+    /// Term operations left (products of terms, rewrites, terms added) before the computation
+    /// gives up with [`SimplifyError::TooLarge`]: a bound on time, where `term_limit` bounds
+    /// size. Counted, not timed, so that whether a normal form is computed does not depend
+    /// on the machine.
+    pub(crate) work_left: u64,
 }
 
 impl<'g> Canon<'g> {
@@ -85,7 +95,19 @@ impl<'g> Canon<'g> {
             denominators: FxHashMap::default(),
             restart: false,
             term_limit,
+            work_left: u64::MAX,
         }
+    }
+
+    /// Spends `amount` term operations of the work budget.
+    fn spend(&mut self, amount: usize, terms: usize) -> Result<(), SimplifyError> {
+        let amount = amount as u64;
+        if amount > self.work_left {
+            self.work_left = 0;
+            return Err(SimplifyError::TooLarge { terms });
+        }
+        self.work_left -= amount;
+        Ok(())
     }
 
     /// The normal form of `root` as a polynomial.
@@ -131,7 +153,15 @@ impl<'g> Canon<'g> {
             let p = match node {
                 Node::Const(c) => Poly::constant(c),
                 Node::Sym(s) => Poly::var(self.var(Var::Sym(s))),
-                Node::Add(terms) => terms.iter().fold(Poly::zero(), |acc, t| acc.add(&polys[t])),
+                Node::Add(terms) => {
+                    let mut acc = Poly::zero();
+                    for t in terms.iter() {
+                        // A merge costs both lengths.
+                        self.spend(acc.len() + polys[t].len(), acc.len())?;
+                        acc = acc.add(&polys[t]);
+                    }
+                    acc
+                }
                 Node::Mul(factors) => {
                     let mut acc = Poly::one();
                     for f in factors.iter() {
@@ -178,6 +208,12 @@ impl<'g> Canon<'g> {
         {
             return Err(SimplifyError::TooLarge { terms: a.len().max(b.len()) });
         }
+        // Each product of terms multiplies two coefficients (in 64-bit words) and merges two
+        // monomials (in variables).
+        let words = 1 + (max_coefficient_bits(a) + max_coefficient_bits(b)) / 64;
+        let width = 1 + (max_width(a) + max_width(b)) / 4;
+        let cost = (a.len() * b.len()).saturating_mul(words as usize).saturating_mul(width);
+        self.spend(cost, a.len().max(b.len()))?;
         self.reduce(&a.mul(b))
     }
 
@@ -213,9 +249,11 @@ impl<'g> Canon<'g> {
         let mut done: Vec<(Monomial, Rational)> = Vec::with_capacity(p.len());
         let mut work: Vec<(Monomial, Rational)> = p.terms().to_vec();
         while let Some((m, c)) = work.pop() {
+            self.spend(1, work.len())?;
             match self.rewrite(&m)? {
                 None => done.push((m, c)),
                 Some(replacement) => {
+                    self.spend(replacement.len(), work.len())?;
                     work.extend(replacement.scale(&c).terms().iter().cloned());
                     if work.len() > self.term_limit.saturating_mul(4) {
                         return Err(SimplifyError::TooLarge { terms: work.len() });

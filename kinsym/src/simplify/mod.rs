@@ -61,6 +61,39 @@ pub fn simplify_with_limit(
     Ok(s)
 }
 
+/// A bound on the effort of normal forms, shared by several computations: `terms` bounds the
+/// size of every intermediate polynomial (as [`simplify_with_limit`]'s limit does) and `work`
+/// the term operations (products of terms, rewrites modulo sin² + cos² = 1, terms added) left
+/// to spend. Work is counted, not timed, so the same input gets the same answer on every
+/// machine; on a 2-core machine of 2026, 10⁸ operations took about 10 s (release build).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// The most terms of any intermediate polynomial.
+    pub terms: usize,
+    /// The term operations left.
+    pub work: u64,
+}
+
+/// [`simplify`] within `budget`, which is charged for the work done (also when the normal form
+/// turns out too large). A normal form found earlier (by any call) is free.
+pub fn simplify_with_budget(
+    graph: &mut Graph,
+    e: ExprId,
+    budget: &mut Budget,
+) -> Result<ExprId, SimplifyError> {
+    if let Some(&s) = graph.simplify_memo.get(&e) {
+        return Ok(s);
+    }
+    let mut canon = canon::Canon::new(graph, budget.terms);
+    canon.work_left = budget.work;
+    let result = canon.canonical(e);
+    budget.work = canon.work_left;
+    let s = result?;
+    graph.simplify_memo.insert(e, s);
+    graph.simplify_memo.insert(s, s);
+    Ok(s)
+}
+
 /// Whether `a` and `b` are equal as trigonometric expressions (their difference simplifies to
 /// zero). Both are reduced together, so they share base angles such as `q/2`.
 pub fn equivalent(graph: &mut Graph, a: ExprId, b: ExprId) -> Result<bool, SimplifyError> {

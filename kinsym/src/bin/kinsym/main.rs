@@ -19,6 +19,7 @@ use kinsym::diagnostic;
 use kinsym::evaluator::Evaluator;
 use kinsym::Graph;
 
+mod certify;
 mod ik;
 mod map;
 mod output;
@@ -93,6 +94,11 @@ enum Command {
     /// Newton with the extended Jacobian onto G = 0, on the interpreted derivation; one target
     /// or a batch from a JSON file with a summary (solve rate, mean/median/p99 time).
     Ik(ik::IkArgs),
+    /// Decide whether each velocity law is repeatable (the Lie brackets of its columns in the
+    /// distribution they span), symbolically within a budget and numerically beyond it, with
+    /// an exact witness when it is not; the brackets at a configuration (--at) and the
+    /// predicted first-cycle drift of a small loop (--loop).
+    Certify(certify::CertifyArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -193,6 +199,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Poles(args) => poles::run(args, out)?,
         Command::Map(args) => map::run(args, out)?,
         Command::Ik(args) => ik::run(&args, out)?,
+        Command::Certify(args) => certify::run(&args, out)?,
     }
     Ok(())
 }

@@ -57,6 +57,16 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
+/// The functional constraint's relations of `--constraint`: expressions separated by ';'.
+pub fn parse_relations(graph: &mut Graph, text: &str) -> Result<Vec<kinsym::ExprId>> {
+    text.split(';')
+        .map(|r| {
+            kinsym::parse::parse(graph, r.trim())
+                .map_err(|e| anyhow::anyhow!("--constraint '{}': {e}", r.trim()))
+        })
+        .collect()
+}
+
 /// `NAME=VALUE,…` pairs.
 /// Names are checked against the derivation: each must be a robot parameter (a symbol of the
 /// kinematics or the objective other than a joint), named once.

@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use anyhow::{anyhow, bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use kinsym::derivation::Derivation;
-use kinsym::expr::{ExprId, Graph};
+use kinsym::expr::Graph;
 use kinsym::kinematics::JointKind;
 use kinsym::solve::{Law, LawSettings, Laws, Model, SymbolicModel, TapeFunction, TaskKind};
 use kinsym::trajectory::{
@@ -28,7 +28,7 @@ use kinsym::trajectory::{
 use nalgebra::{DVector, Matrix3, Vector3};
 use serde_json::{json, Value};
 
-use crate::problem::{parse_list, parse_params, Problem};
+use crate::problem::{parse_list, parse_params, parse_relations, Problem};
 
 /// The arguments of `kinsym simulate`.
 #[derive(Args)]
@@ -110,8 +110,10 @@ enum Limits {
     Ignore,
 }
 
-/// The path of `--path` for a task of `kind` and dimension `m`; errors name the flag.
-fn parse_path(
+/// The path given to `flag` (`--path`, or `certify --loop`) for a task of `kind` and dimension
+/// `m`; errors name the flag.
+pub fn parse_path(
+    flag: &str,
     text: &str,
     kind: TaskKind,
     m: usize,
@@ -120,8 +122,8 @@ fn parse_path(
 ) -> Result<BoxedPath> {
     let built = text.parse::<PathSpec>().and_then(|spec| spec.build(kind, m, period, reference));
     built.map_err(|e| match e {
-        PathSpecError::Syntax { kind: Some(k), message } => anyhow!("--path {k}: {message}"),
-        PathSpecError::Syntax { kind: None, message } => anyhow!("--path: {message}"),
+        PathSpecError::Syntax { kind: Some(k), message } => anyhow!("{flag} {k}: {message}"),
+        PathSpecError::Syntax { kind: None, message } => anyhow!("{flag}: {message}"),
         other => anyhow!(other),
     })
 }
@@ -309,13 +311,7 @@ fn load(graph: &mut Graph, args: &SimulateArgs) -> Result<Setup> {
     let unbound = "the robot has symbolic parameters: give their values with --param";
     let mut laws = Laws::new(graph, &d, &params).context(unbound)?;
     if let Some(text) = &args.constraint {
-        let relations = text
-            .split(';')
-            .map(|r| {
-                kinsym::parse::parse(graph, r.trim())
-                    .map_err(|e| anyhow!("--constraint '{}': {e}", r.trim()))
-            })
-            .collect::<Result<Vec<ExprId>>>()?;
+        let relations = parse_relations(graph, text)?;
         laws = laws.with_relations(graph, &d, &relations, &params).context("--constraint")?;
     }
     let arm_exprs = kinsym::trajectory::arm_points(graph, &chain, &d.model.joints);
@@ -336,7 +332,7 @@ fn path_and_start(args: &SimulateArgs, model: &SymbolicModel) -> Result<(BoxedPa
     }
     let guess = DVector::from_vec(guess);
     let reference = model.kinematics().pose(guess.as_slice()).context("the pose at --guess")?;
-    let path = parse_path(&args.path, model.kind(), m, args.period, reference)?;
+    let path = parse_path("--path", &args.path, model.kind(), m, args.period, reference)?;
     if !path.is_closed() && args.cycles > 1 {
         bail!("--cycles: the path '{}' is open and runs once", args.path);
     }
