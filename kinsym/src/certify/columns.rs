@@ -146,7 +146,7 @@ pub(super) fn columns(
                 denominator,
                 covectors: d.null_space.columns(),
                 denominator_name: "det JJᵀ",
-                covector_name: if r == 1 { "n_J" } else { "the columns of Z" },
+                covector_name: if r == 1 { "n_J" } else { "Zᵀ" },
             }
         }
         Law::ExtendedJacobian => Columns {

@@ -53,12 +53,15 @@ pub(super) fn loop_areas(path: &dyn Path) -> DMatrix<f64> {
         let (t0, t1) = (w[0], w[1]);
         let steps = ((STEPS as f64 * (t1 - t0) / period).ceil() as usize).max(16);
         let h = (t1 - t0) / steps as f64;
+        // A path gives the outgoing velocity at a breakpoint: the last stage of a piece reads
+        // its velocity just before the end.
+        let end = t1 - (t1 - t0) * 1e-12;
         for s in 0..steps {
             let t = t0 + s as f64 * h;
             let (k1, l1) = rate(&x, t);
             let (k2, l2) = rate(&(&x + &k1 * (h / 2.0)), t + h / 2.0);
             let (k3, l3) = rate(&(&x + &k2 * (h / 2.0)), t + h / 2.0);
-            let (k4, l4) = rate(&(&x + &k3 * h), t + h);
+            let (k4, l4) = rate(&(&x + &k3 * h), (t + h).min(end));
             x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
             alpha += (l1 + l2 * 2.0 + l3 * 2.0 + l4) * (h / 6.0);
         }

@@ -567,7 +567,7 @@ fn symbolic(
     let r = columns.covectors.len();
     let pair_name = |k: usize| {
         let (i, j) = brackets.pairs[k / r];
-        let which = if r == 1 { nu.to_owned() } else { format!("{nu} (number {})", k % r + 1) };
+        let which = if r == 1 { String::new() } else { format!("row {} of ", k % r + 1) };
         (i + 1, j + 1, which)
     };
     match bracket::zero_test(graph, &off, &mut budget) {
@@ -586,15 +586,15 @@ fn symbolic(
             };
             let pairs = brackets.pairs.len();
             let text = format!(
-                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d². Its normal form is identically zero for all {pairs} pair(s) ({}), {check}: every bracket lies in D, D is involutive, and the law is repeatable (Frobenius; Shamir and Yomdin 1988: closed task paths lift to closed joint paths, locally).",
-                if r == 1 { "1 covector".to_owned() } else { format!("{r} covectors") }
+                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d². Its normal form is identically zero for every pair (i, j) ({pairs} of them){}, {check}: every bracket lies in D, D is involutive, and the law is repeatable (Frobenius; Shamir and Yomdin 1988: closed task paths lift to closed joint paths, locally).",
+                if r == 1 { String::new() } else { format!(" and each of its {r} rows") }
             );
             Ok(Outcome::Proved { text, method: Method::Symbolic, brackets: Some(brackets) })
         }
         ZeroTest::NonZero { index, terms } => {
             let (i, j, which) = pair_name(index);
             let text = format!(
-                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d² (as {nu}·Nᵢ ≡ 0). For (i, j) = ({i}, {j}), {which}·[N{i}, N{j}] is not identically zero (its normal form has {terms} terms):"
+                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d² (as {nu}·Nᵢ ≡ 0). For (i, j) = ({i}, {j}), {which}{nu}·[N{i}, N{j}] is not identically zero (its normal form has {terms} terms):"
             );
             let pair_index = index / r;
             Ok(Outcome::Disproved { text, columns, brackets, pair_index })
@@ -793,10 +793,8 @@ fn numeric_verdict(d: &Derivation, analysis: &mut Analysis, why: &str, options: 
         }
     }
     let how = format!(
-        "brackets by central differences of the interpreted law (Richardson extrapolation over steps of {:.0e}, {:.0e} and {:.0e} rad) at {checked} configurations",
-        1e-3,
-        5e-4,
-        2.5e-4
+        "central differences of the interpreted law (Richardson extrapolation over joint steps of {}, half and a quarter of it) at {checked} configurations",
+        numeric::STEP
     );
     if checked == 0 {
         cert.proof = format!("Not decided symbolically: {why}; numeric fallback: no regular sample configuration was found.");
@@ -805,7 +803,7 @@ fn numeric_verdict(d: &Derivation, analysis: &mut Analysis, why: &str, options: 
     if let Some((ratio, w)) = worst {
         cert.verdict = Verdict::NotRepeatable;
         cert.proof = format!(
-            "Numeric, not a proof: {why}. By {how}: at q = ({}) the bracket [a{}, a{}] is at distance {:.3e} from D, {ratio:.1e} times its error estimate {:.1e}, so D is not involutive there and the law is not repeatable (subject to the error estimate).",
+            "Numeric, not a proof: {why}. With brackets by {how}: at q = ({}) the bracket [a{}, a{}] is at distance {:.3e} from D, {ratio:.1e} times its error estimate {:.1e}, so D is not involutive there and the law is not repeatable (subject to the error estimate).",
             w.q.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
             w.pair.0,
             w.pair.1,
@@ -815,11 +813,11 @@ fn numeric_verdict(d: &Derivation, analysis: &mut Analysis, why: &str, options: 
         cert.witness = Some(w);
     } else if inconclusive {
         cert.verdict = Verdict::NotAnalysed;
-        cert.proof = format!("Numeric and inconclusive: {why}. By {how}, some bracket leaves D by between 10 and 100 times its error estimate.");
+        cert.proof = format!("Numeric and inconclusive: {why}. With brackets by {how}, some bracket leaves D by between 10 and 100 times its error estimate.");
     } else {
         cert.verdict = Verdict::Repeatable;
         cert.proof = format!(
-            "Numeric, not a proof: {why}. By {how}, every bracket is within 10 times its error estimate of D (largest distance {largest_consistent:.1e} relative to the bracket's terms): consistent with an involutive D at these configurations."
+            "Numeric, not a proof: {why}. With brackets by {how}, every bracket is within 10 times its error estimate of D (largest distance {largest_consistent:.1e} relative to the bracket's terms): consistent with an involutive D at these configurations."
         );
     }
 }
@@ -865,3 +863,6 @@ fn sample_configurations(d: &Derivation, law: &NumericLaw, options: &Options) ->
     }
     out
 }
+
+#[cfg(test)]
+mod tests;

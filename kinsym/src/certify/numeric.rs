@@ -23,7 +23,7 @@ use crate::solve::{
 use crate::tape::EvalError;
 
 /// The displacement of q (in radians or metres) of the largest difference step.
-const STEP: f64 = 1e-3;
+pub(super) const STEP: f64 = 1e-3;
 
 /// A law's columns as a numeric function of q.
 pub(super) struct NumericLaw {

@@ -103,8 +103,8 @@ pub fn run(args: &CertifyArgs, out: &mut dyn Write) -> Result<()> {
     };
     let mut reports = Vec::new();
     for &law in &laws {
-        let analysis = certify::analyse(&mut graph, &d, law, &options)
-            .with_context(|| law.name())?;
+        let analysis =
+            certify::analyse(&mut graph, &d, law, &options).with_context(|| law.name())?;
         let analysed = certify::not_analysed_reason(law).is_none();
         let (brackets, drift) = match (&q, analysed) {
             (Some(q), true) => {
