@@ -554,6 +554,73 @@ fn simulate_reports_every_law_as_json() {
     assert!(runs[0]["G_max"].as_f64().unwrap() < 1e-9);
 }
 
+/// `kinsym certify` on the paper's arm: one object per law with the keys, the verdicts,
+/// an exact witness for the pseudoinverse, the brackets at --at and the predicted drift of
+/// --loop, which for a circle of radius R is πR² times the bracket (a vector task).
+#[test]
+fn certify_reports_every_law_as_json() {
+    let (ok, out, err) = kinsym(&[
+        "certify",
+        "--robot",
+        "planar3r",
+        "--objective",
+        "sin_sq(2,3)",
+        "--at",
+        "0,1,1",
+        "--loop",
+        "circle:5,5,0.01",
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "certify failed: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let laws = v.as_array().expect("an array of laws");
+    let verdict = |name: &str| {
+        let law = laws.iter().find(|l| l["law"] == name).unwrap_or_else(|| panic!("{name}"));
+        (law["verdict"].as_str().unwrap().to_owned(), law["proved"].as_bool().unwrap())
+    };
+    assert_eq!(laws.len(), 7);
+    for name in ["extended_jacobian", "generalized_inverse", "functional"] {
+        assert_eq!(verdict(name), ("repeatable".to_owned(), true), "{name}");
+    }
+    assert_eq!(verdict("pseudoinverse"), ("not_repeatable".to_owned(), true));
+    for name in ["null_space", "dls", "extended_jacobian_numeric"] {
+        assert_eq!(verdict(name).0, "not_analysed", "{name}");
+    }
+    let pinv = laws.iter().find(|l| l["law"] == "pseudoinverse").unwrap();
+    for key in ["proof", "domain", "method"] {
+        assert!(pinv[key].is_string(), "{key} in {pinv}");
+    }
+    let witness = &pinv["witness"];
+    assert_eq!(witness["exact"], true);
+    assert_eq!(witness["q"].as_array().unwrap().len(), 3);
+    assert_eq!(witness["bracket"].as_array().unwrap().len(), 3);
+    assert!(witness["off_distribution"].as_f64().unwrap() > 0.0);
+    let brackets = pinv["brackets"].as_array().unwrap();
+    assert_eq!(brackets.len(), 1);
+    let b = &brackets[0];
+    assert_eq!((b["i"].as_u64(), b["j"].as_u64()), (Some(1), Some(2)));
+    assert!(b["norm"].as_f64().unwrap() >= b["off_distribution"].as_f64().unwrap());
+    let value: Vec<f64> =
+        b["value"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let drift: Vec<f64> =
+        pinv["predicted_drift"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let area = std::f64::consts::PI * 1e-4;
+    for (d, b) in drift.iter().zip(&value) {
+        assert!((d - area * b).abs() < 1e-10 * area * b.abs().max(1.0), "{drift:?} {value:?}");
+    }
+    // The repeatable laws' brackets lie in D.
+    let ej = laws.iter().find(|l| l["law"] == "extended_jacobian").unwrap();
+    assert!(ej["brackets"][0]["off_distribution"].as_f64().unwrap() < 1e-12);
+    assert!(ej["witness"].is_null());
+    // The text says the same.
+    let (ok, text, err) = kinsym(&["certify", "--robot", "planar3r", "--objective", "sin_sq(2,3)"]);
+    assert!(ok, "{err}");
+    assert!(text.contains("pseudoinverse: not repeatable (proved, symbolic)"), "{text}");
+    assert!(text.contains("extended_jacobian: repeatable (proved, symbolic)"), "{text}");
+    assert!(text.contains("null_space: not analysed"), "{text}");
+}
+
 #[test]
 fn simulate_prints_a_table_and_draws_a_figure() {
     let svg = std::env::temp_dir().join(format!("kinsym-simulate-{}.svg", std::process::id()));
