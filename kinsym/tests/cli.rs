@@ -453,6 +453,26 @@ fn paper_writes_a_valid_report_and_overwrites_it() {
     assert!(row("extended_jacobian")[2] <= 1e-8, "{:?}", row("extended_jacobian"));
     assert!(row("pseudoinverse")[2] >= 1e-3, "{:?}", row("pseudoinverse"));
     assert!(md.contains("stops with a clear error") && md.contains("algorithmic singularity"));
+    // The certificates: (4.3), (5.2)–(5.3) and §3 proved repeatable, the pseudoinverse proved
+    // not, with its exact witness; its predicted drift within 5 % of simulate at R = 0.01, the
+    // error halving with the radius.
+    assert!(md.contains("Repeatability certified: the Lie brackets of each law"));
+    for law in ["extended_jacobian", "generalized_inverse", "functional"] {
+        assert!(md.contains(&format!("| `{law}` | repeatable | proved (symbolic) |")), "{law}");
+    }
+    assert!(md.contains(
+        "| `pseudoinverse` | not repeatable | proved (symbolic) | witness q = (0, 0, π/2)"
+    ));
+    let drift = |radius: &str| -> f64 {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| {radius} | ")))
+            .unwrap_or_else(|| panic!("no drift row for {radius}"));
+        let cell = line.split('|').nth(4).unwrap().trim().trim_end_matches(" %");
+        cell.parse::<f64>().unwrap() / 100.0
+    };
+    assert!(drift("0.01") < 0.05, "{}", drift("0.01"));
+    assert!(drift("0.005") < drift("0.01") && drift("0.01") < drift("0.02"));
     // Example 5.1: the algorithmic poles at ±2π/3 to 1e-12, and the verdict on the paper.
     assert!(
         md.contains("q2 = 2.094395102393") && md.contains("q2 = -2.094395102393"),

@@ -113,7 +113,7 @@ fn simulated_drift(q0: &[f64; 3], radius: f64, law: Law) -> DVector<f64> {
     let solver = laws.build(law, &LawSettings::default()).unwrap();
     let options = RunOptions::default()
         .with_cycles(1)
-        .with_integrator(Integrator::DormandPrince { rtol: 1e-12, atol: 1e-14 });
+        .with_integrator(Integrator::DormandPrince { rtol: 1e-10, atol: 1e-12 });
     let start = DVector::from_column_slice(q0);
     let run = simulate(solver.as_ref(), laws.model(), &circle, &start, &options).unwrap();
     assert!(run.stopped.is_none());
@@ -236,7 +236,7 @@ fn orientation_loops_drift_as_predicted() {
     let solver = laws.build(Law::PseudoInverse, &LawSettings::default()).unwrap();
     let options = RunOptions::default()
         .with_cycles(1)
-        .with_integrator(Integrator::DormandPrince { rtol: 1e-12, atol: 1e-14 });
+        .with_integrator(Integrator::DormandPrince { rtol: 1e-10, atol: 1e-12 });
     let run = simulate(solver.as_ref(), laws.model(), cone.as_ref(), &start, &options).unwrap();
     let simulated = &run.cycle_starts[1] - &run.cycle_starts[0];
     let error = (&predicted - &simulated).norm() / simulated.norm();

@@ -100,11 +100,12 @@ pub fn paper(out: &Path, on_section: &mut dyn FnMut(usize, &str)) -> Result<Summ
     };
     let mut graph = Graph::new();
     type Builder = fn(&mut Graph) -> Result<Section, ReportError>;
-    let builders: [Builder; 7] = [
+    let builders: [Builder; 8] = [
         sections::robot::build,
         sections::manipulability::build,
         sections::table_4_1::build,
         sections::closed_path::build,
+        sections::certify::build,
         sections::poles::build,
         sections::functional::build,
         sections::speed::build,

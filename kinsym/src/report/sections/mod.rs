@@ -1,6 +1,7 @@
 //! The report's sections, one file each, in the order `paper` writes them; each `build`
 //! computes its section (with its findings) from the shared graph.
 
+pub(super) mod certify;
 pub(super) mod closed_path;
 pub(super) mod functional;
 pub(super) mod manipulability;
