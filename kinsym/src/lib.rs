@@ -13,7 +13,7 @@ ARCHITECTURE.md's codemap (a test checks it), from [`number`] (exact rationals),
 hash-consed expression DAG), [`mod@diff`] (derivatives), [`tape`] (the floating-point
 interpreter), [`parse`] (text to expressions), [`poly`] (exact polynomials), [`simplify`] (the
 canonical trigonometric normal form and the display form) and [`mod@print`] up to
-[`derivation`], [`problem`], [`poles`], [`solve`], [`trajectory`] and [`emit`].\n\n"
+[`derivation`], [`problem`], [`poles`], [`solve`], [`trajectory`], [`certify`] and [`emit`].\n\n"
 )]
 #![deny(missing_docs)]
 // No unwrap()/expect() outside tests: bad input comes back as an error value (the few

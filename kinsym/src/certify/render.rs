@@ -92,7 +92,8 @@ pub fn text(reports: &[LawReport]) -> String {
         s.push_str(&format!("{}: {}{how}\n", c.law.name(), c.verdict.name().replace('_', " ")));
         s.push_str(&format!("  {}\n", c.proof));
         if let Some(q) = &r.at {
-            s.push_str(&format!("  at q = ({}):\n", numbers(q)));
+            let q: Vec<String> = q.iter().map(|v| v.to_string()).collect();
+            s.push_str(&format!("  at q = ({}):\n", q.join(", ")));
             for b in &r.brackets {
                 let error = b.error_estimate.map_or(String::new(), |e| format!(" ± {e:.1e}"));
                 s.push_str(&format!(
