@@ -12,10 +12,14 @@
 //! ν·Nₖ ≡ 0 for every k therefore sees only the first: ν·[aᵢ, aⱼ] = ν·[Nᵢ, Nⱼ]/d². The
 //! component off D is decided on the numerators alone, Fₖᵢⱼ = νₖ·[Nᵢ, Nⱼ], with
 //! [Nᵢ, Nⱼ] = (∂Nⱼ/∂q)·Nᵢ − (∂Nᵢ/∂q)·Nⱼ — a trigonometric polynomial whenever the Nᵢ and ν are,
-//! so its normal form is exact, and no denominator is ever divided. Where d ≠ 0 the covectors
-//! ν₁ … ν_r are independent (E = [J; C] is regular) and D = ker C, so [aᵢ, aⱼ] ∈ D for every
-//! pair exactly when every Fₖᵢⱼ vanishes there; Fₖᵢⱼ ≡ 0 proves it on the whole domain.
-//! The identity ν·Nₖ ≡ 0 that the reduction rests on is checked by the normal form too.
+//! so its normal form is exact, and no denominator is ever divided. Where d ≠ 0 and the
+//! covectors ν₁ … ν_r are independent, D = ker C, so [aᵢ, aⱼ] ∈ D for every pair exactly when
+//! every Fₖᵢⱼ vanishes there. The covectors are independent wherever d ≠ 0 (E = [J; C] is
+//! regular) except for the pseudoinverse with r > 1, whose minor basis Z also degenerates where
+//! det J_a = 0; that set has no interior, and D and the brackets are continuous wherever J has
+//! full rank, so Fₖᵢⱼ ≡ 0 proves [aᵢ, aⱼ] ∈ D on the whole domain d ≠ 0. Conversely Fₖᵢⱼ ≠ 0 at
+//! a point with d ≠ 0 puts [aᵢ, aⱼ] outside ker C ⊇ D there. The identity ν·Nₖ ≡ 0 that the
+//! reduction rests on is checked by the normal form too.
 
 use crate::expr::{ExprId, Graph, SymbolId};
 use crate::simplify;

@@ -448,6 +448,10 @@ pub fn analyse(
         Some(r) => r.clone(),
         None => columns::default_relations(graph, d),
     };
+    if law == Law::Functional && relations.len() != d.redundancy() {
+        let (expected, found) = (d.redundancy(), relations.len());
+        return Err(DerivationError::ConstraintCount { expected, found }.into());
+    }
     let numeric = if unbound.is_empty() {
         NumericLaw::new(graph, d, law, &relations, &params, options.singular_ratio)
             .map_err(|e| CertifyError::Unbound(e.to_string()))
@@ -695,13 +699,19 @@ fn witness(
         let Some(b) = exact::eval(graph, &point, &exact_roots) else { continue };
         let bracket: Vec<f64> = b[..n].iter().map(Rational::to_f64).collect();
         let c = DMatrix::from_row_iterator(r, n, b[n..].iter().map(Rational::to_f64));
+        let off_distribution = distance_off_kernel(&c, &DVector::from_column_slice(&bracket));
+        // Where the covectors are dependent (the minor basis Z degenerates) the distance is
+        // not theirs to give: look further.
+        if !off_distribution.is_finite() {
+            continue;
+        }
         let (i, j) = brackets.pairs[k];
         return Some(Witness {
             q: tuple.iter().map(|&t| angles[t].value).collect(),
             q_exact: Some(tuple.iter().map(|&t| angles[t].label.clone()).collect()),
             params: param_text,
             pair: (i + 1, j + 1),
-            off_distribution: distance_off_kernel(&c, &DVector::from_column_slice(&bracket)),
+            off_distribution,
             bracket,
             exact: true,
             error_estimate: None,
@@ -728,10 +738,16 @@ fn witness(
     None
 }
 
-/// The Euclidean distance from b to ker C (C r×n of full rank): ‖Cᵀ(CCᵀ)⁻¹C·b‖.
+/// The Euclidean distance from b to ker C (C r×n of full rank): ‖Cᵀ(CCᵀ)⁻¹C·b‖; NaN when C
+/// is (numerically) of lower rank.
 fn distance_off_kernel(c: &DMatrix<f64>, b: &DVector<f64>) -> f64 {
-    let cb = c * b;
-    match (c * c.transpose()).lu().solve(&cb) {
+    let gram = c * c.transpose();
+    let sv = gram.clone().svd(false, false).singular_values;
+    let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(a, m), &s| (a.min(s), m.max(s)));
+    if hi.is_nan() || hi <= 0.0 || lo <= 1e-12 * hi {
+        return f64::NAN;
+    }
+    match gram.lu().solve(&(c * b)) {
         Some(y) => (c.transpose() * y).norm(),
         None => f64::NAN,
     }

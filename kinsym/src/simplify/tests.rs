@@ -96,6 +96,29 @@ fn term_limit_stops_blowups() {
     assert!(matches!(err, SimplifyError::TooLarge { .. }));
 }
 
+/// The work budget stops a normal form the term limit allows, is charged for what was spent
+/// (also on failure), leaves the answer unchanged when it suffices, and a memoised normal form
+/// costs nothing.
+#[test]
+fn work_budget_stops_long_normal_forms_and_is_charged() {
+    let cx = Context::new();
+    let (a, b, c) = (cx.sym("a"), cx.sym("b"), cx.sym("c"));
+    let square = a * a + b * b + c * c + a * b + a * b + b * c + b * c + a * c + a * c;
+    let e = ((a + b + c).pow(6) - square.pow(3)).id();
+    let mut small = Budget { terms: 1_000_000, work: 50 };
+    let err = simplify_with_budget(&mut cx.graph_mut(), e, &mut small).unwrap_err();
+    assert!(matches!(err, SimplifyError::TooLarge { .. }));
+    assert_eq!(small.work, 0, "a failed normal form spends the whole budget it had");
+    let mut ample = Budget { terms: 1_000_000, work: 1_000_000 };
+    let zero = simplify_with_budget(&mut cx.graph_mut(), e, &mut ample).unwrap();
+    assert_eq!(cx.graph().as_const(zero).map(|c| c.is_zero()), Some(true));
+    assert!(ample.work < 1_000_000 && ample.work > 0, "{ample:?}");
+    let left = ample.work;
+    let again = simplify_with_budget(&mut cx.graph_mut(), e, &mut ample).unwrap();
+    assert_eq!((again, ample.work), (zero, left), "memoised: free");
+    assert_eq!(simplify(&mut cx.graph_mut(), e).unwrap(), zero);
+}
+
 /// The planar 3R wrist-point Jacobian with symbolic link lengths, built by hand.
 fn planar3r_jacobian(cx: &Context) -> [[Ex<'_>; 3]; 2] {
     let (q1, q2, q3) = (cx.sym("q1"), cx.sym("q2"), cx.sym("q3"));
