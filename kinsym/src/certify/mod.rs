@@ -34,8 +34,11 @@ mod bracket;
 mod columns;
 mod drift;
 mod exact;
+mod fallback;
 mod numeric;
+mod proof;
 mod render;
+mod witness;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -48,10 +51,10 @@ use crate::number::Rational;
 use crate::solve::{Law, TapeFunction, DEFAULT_SINGULAR_RATIO};
 use crate::trajectory::Path;
 
-use bracket::{Brackets, ZeroTest};
-use columns::Columns;
-use exact::{ExactAngle, ExactPoint};
+use fallback::numeric_verdict;
 use numeric::NumericLaw;
+use proof::{compile, symbolic, Outcome};
+use witness::{witness, witness_text};
 
 /// Why a certificate, or a value of one, could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -496,388 +499,19 @@ pub fn analyse(
             analysis.certificate.method = Some(Method::Symbolic);
             analysis.certificate.proved = true;
             analysis.symbolic = compile(graph, d, &brackets, &params, &unbound);
-            let witness = witness(graph, d, &columns, &brackets, pair_index, options, &analysis);
-            let shown = match &witness {
+            let found = witness(graph, d, &columns, &brackets, pair_index, options, &analysis);
+            let shown = match &found {
                 Some(w) => witness_text(w),
                 None => "no witness configuration was found among the candidates".to_owned(),
             };
             analysis.certificate.proof = format!(
                 "{text} D is not involutive, so the law is not repeatable (Frobenius; Shamir and Yomdin 1988){param_note}. {shown}"
             );
-            analysis.certificate.witness = witness;
+            analysis.certificate.witness = found;
         }
         Outcome::Abandoned(why) => numeric_verdict(d, &mut analysis, &why, options),
     }
     Ok(analysis)
-}
-
-/// The text of a witness.
-fn witness_text(w: &Witness) -> String {
-    let q = match &w.q_exact {
-        Some(exact) => exact.join(", "),
-        None => w.q.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
-    };
-    let params =
-        if w.params.is_empty() { String::new() } else { format!(" with {}", w.params.join(", ")) };
-    let b: Vec<String> = w.bracket.iter().map(|v| format!("{v:.6}")).collect();
-    let how = if w.exact { "computed exactly" } else { "in floating point" };
-    format!(
-        "Witness: at q = ({q}){params}, [a{}, a{}] = ({}) ({how}), at distance {:.6} from D.",
-        w.pair.0,
-        w.pair.1,
-        b.join(", "),
-        w.off_distribution
-    )
-}
-
-/// The symbolic route's result.
-enum Outcome {
-    /// Repeatable, proved.
-    Proved { text: String, method: Method, brackets: Option<Brackets> },
-    /// Not repeatable, proved: `pair_index` has a nonzero off-D numerator.
-    Disproved { text: String, columns: Columns, brackets: Brackets, pair_index: usize },
-    /// Out of budget (or not attempted), with the reason.
-    Abandoned(String),
-}
-
-/// Steps 1–3 of the module's procedure.
-fn symbolic(
-    graph: &mut Graph,
-    d: &Derivation,
-    law: Law,
-    relations: &[ExprId],
-    options: &Options,
-) -> Result<Outcome, CertifyError> {
-    let Some(columns) = columns::columns(graph, d, law, relations)? else {
-        return Ok(Outcome::Abandoned("the law has no symbolic columns".into()));
-    };
-    let Some(brackets) = bracket::brackets(graph, &d.model.joints, &columns) else {
-        return Ok(Outcome::Abandoned(format!(
-            "its denominator {} is identically zero",
-            columns.denominator_name
-        )));
-    };
-    let roots: Vec<ExprId> = brackets.full.iter().flatten().copied().collect();
-    let nodes = graph.dag_size(&roots);
-    if nodes > options.max_nodes {
-        return Ok(Outcome::Abandoned(format!(
-            "the brackets' expressions have {nodes} nodes (budget {})",
-            options.max_nodes
-        )));
-    }
-    let mut budget = options.budget;
-    let (nu, den) = (columns.covector_name, columns.denominator_name);
-    let off: Vec<ExprId> = brackets.off.iter().flatten().copied().collect();
-    let r = columns.covectors.len();
-    let pair_name = |k: usize| {
-        let (i, j) = brackets.pairs[k / r];
-        let which = if r == 1 { String::new() } else { format!("row {} of ", k % r + 1) };
-        (i + 1, j + 1, which)
-    };
-    match bracket::zero_test(graph, &off, &mut budget) {
-        ZeroTest::AllZero => {
-            let check = match bracket::zero_test(graph, &brackets.annihilated, &mut budget) {
-                ZeroTest::AllZero => format!("and {nu}·Nᵢ ≡ 0 too, so that D = ker {nu}"),
-                ZeroTest::NonZero { .. } => {
-                    // Cannot happen for these constructions; say so rather than claim.
-                    return Ok(Outcome::Abandoned(format!(
-                        "the normal form says {nu}·Nᵢ ≢ 0, which contradicts the construction"
-                    )));
-                }
-                ZeroTest::TooLarge { .. } => format!(
-                    "and {nu}·Nᵢ ≡ 0 holds by construction (an adjugate identity; its normal form is beyond what is left of the budget)"
-                ),
-            };
-            let pairs = brackets.pairs.len();
-            let text = format!(
-                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d². Its normal form is identically zero for every pair (i, j) ({pairs} of them){}, {check}: every bracket lies in D, D is involutive, and the law is repeatable (Frobenius; Shamir and Yomdin 1988: closed task paths lift to closed joint paths, locally).",
-                if r == 1 { String::new() } else { format!(" and each of its {r} rows") }
-            );
-            Ok(Outcome::Proved { text, method: Method::Symbolic, brackets: Some(brackets) })
-        }
-        ZeroTest::NonZero { index, terms } => {
-            let (i, j, which) = pair_name(index);
-            let text = format!(
-                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d² (as {nu}·Nᵢ ≡ 0). For (i, j) = ({i}, {j}), {which}{nu}·[N{i}, N{j}] is not identically zero (its normal form has {terms} terms):"
-            );
-            let pair_index = index / r;
-            Ok(Outcome::Disproved { text, columns, brackets, pair_index })
-        }
-        ZeroTest::TooLarge { .. } => {
-            let exact_covectors =
-                matches!(law, Law::ExtendedJacobian | Law::GeneralizedInverse | Law::Functional);
-            let why = format!(
-                "the normal forms of {nu}·[Nᵢ, Nⱼ] exceed the symbolic budget ({} terms, {} term operations)",
-                options.budget.terms, options.budget.work
-            );
-            if !exact_covectors {
-                return Ok(Outcome::Abandoned(why));
-            }
-            match bracket::zero_test(graph, &brackets.annihilated, &mut budget) {
-                ZeroTest::AllZero => {
-                    let g = if law == Law::Functional { "h" } else { "G" };
-                    let text = format!(
-                        "The columns are aᵢ = Nᵢ/d with d = {den}; {why}, so the dual form of Frobenius' condition decides instead. The normal form gives {nu}·Nᵢ ≡ 0 for every column, so D = ker {nu} where d ≠ 0; the rows of {nu} are the differentials d{g}ₖ of the r functions {g}ₖ, closed 1-forms, so d(d{g}ₖ) ∧ d{g}₁ ∧ … ∧ d{g}_r = 0 for every k: D is involutive (its leaves are the level sets of {g}), and the law is repeatable (Frobenius; Shamir and Yomdin 1988, locally)."
-                    );
-                    Ok(Outcome::Proved { text, method: Method::Dual, brackets: None })
-                }
-                _ => Ok(Outcome::Abandoned(format!(
-                    "{why}, and so does the check {nu}·Nᵢ ≡ 0 the dual form of Frobenius' condition needs"
-                ))),
-            }
-        }
-    }
-}
-
-/// The brackets compiled with the parameter values, if every parameter has one.
-fn compile(
-    graph: &Graph,
-    d: &Derivation,
-    brackets: &Brackets,
-    params: &[(&str, f64)],
-    unbound: &[String],
-) -> Option<TapeFunction> {
-    if !unbound.is_empty() {
-        return None;
-    }
-    let roots: Vec<ExprId> = brackets.full.iter().flatten().copied().collect();
-    TapeFunction::new(graph, &d.model.joints, &roots, params).ok()
-}
-
-/// A configuration where νₖ·[Nᵢ, Nⱼ] ≠ 0 and d ≠ 0, searched among exact candidates first
-/// (the pair `pair_index` first, then any), then in floating point.
-fn witness(
-    graph: &mut Graph,
-    d: &Derivation,
-    columns: &Columns,
-    brackets: &Brackets,
-    pair_index: usize,
-    options: &Options,
-    analysis: &Analysis,
-) -> Option<Witness> {
-    let n = d.model.dof();
-    let angles = ExactAngle::candidates();
-    // Parameter values: as given, 1 for the others (said in the witness).
-    let params: Vec<(SymbolId, Rational)> = parameters(graph, d)
-        .into_iter()
-        .map(|s| {
-            let name = graph.symbol_name(s);
-            let v = options.params.iter().find(|(k, _)| k == name).map(|(_, v)| v.clone());
-            (s, v.unwrap_or(Rational::ONE))
-        })
-        .collect();
-    let param_text: Vec<String> =
-        params.iter().map(|(s, v)| format!("{} = {v}", graph.symbol_name(*s))).collect();
-    let mut order: Vec<usize> = vec![pair_index];
-    order.extend((0..brackets.pairs.len()).filter(|&k| k != pair_index));
-    let mut roots = vec![columns.denominator];
-    roots.extend(brackets.off.iter().flatten());
-    let r = columns.covectors.len();
-    for tuple in exact::candidate_points(n, options.witness_tries) {
-        let point = ExactPoint {
-            angles: d
-                .model
-                .joints
-                .iter()
-                .zip(&tuple)
-                .map(|(&s, &k)| (s, angles[k].clone()))
-                .collect(),
-            params: params.clone(),
-        };
-        let Some(values) = exact::eval(graph, &point, &roots) else { continue };
-        if values[0].is_zero() {
-            continue;
-        }
-        let Some(&k) = order
-            .iter()
-            .find(|&&k| values[1 + k * r..1 + (k + 1) * r].iter().any(|v| !v.is_zero()))
-        else {
-            continue;
-        };
-        let mut exact_roots: Vec<ExprId> = brackets.full[k].clone();
-        exact_roots.extend(columns.covectors.iter().flatten());
-        let Some(b) = exact::eval(graph, &point, &exact_roots) else { continue };
-        let bracket: Vec<f64> = b[..n].iter().map(Rational::to_f64).collect();
-        let c = DMatrix::from_row_iterator(r, n, b[n..].iter().map(Rational::to_f64));
-        let off_distribution = distance_off_kernel(&c, &DVector::from_column_slice(&bracket));
-        // Where the covectors are dependent (the minor basis Z degenerates) the distance is
-        // not theirs to give: look further.
-        if !off_distribution.is_finite() {
-            continue;
-        }
-        let (i, j) = brackets.pairs[k];
-        return Some(Witness {
-            q: tuple.iter().map(|&t| angles[t].value).collect(),
-            q_exact: Some(tuple.iter().map(|&t| angles[t].label.clone()).collect()),
-            params: param_text,
-            pair: (i + 1, j + 1),
-            off_distribution,
-            bracket,
-            exact: true,
-            error_estimate: None,
-        });
-    }
-    // Floating point: the candidates again, on the compiled brackets.
-    analysis.symbolic.as_ref()?;
-    for tuple in exact::candidate_points(n, options.witness_tries) {
-        let q: Vec<f64> = tuple.iter().map(|&t| angles[t].value).collect();
-        let Ok(values) = analysis.at(&q) else { continue };
-        if let Some(b) = values.iter().find(|b| b.off_distribution > 1e-8 * (1.0 + b.norm)) {
-            return Some(Witness {
-                q,
-                q_exact: None,
-                params: param_text,
-                pair: b.pair,
-                bracket: b.value.clone(),
-                off_distribution: b.off_distribution,
-                exact: false,
-                error_estimate: None,
-            });
-        }
-    }
-    None
-}
-
-/// The Euclidean distance from b to ker C (C r×n of full rank): ‖Cᵀ(CCᵀ)⁻¹C·b‖; NaN when C
-/// is (numerically) of lower rank.
-fn distance_off_kernel(c: &DMatrix<f64>, b: &DVector<f64>) -> f64 {
-    let gram = c * c.transpose();
-    let sv = gram.clone().svd(false, false).singular_values;
-    let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(a, m), &s| (a.min(s), m.max(s)));
-    if hi.is_nan() || hi <= 0.0 || lo <= 1e-12 * hi {
-        return f64::NAN;
-    }
-    match gram.lu().solve(&(c * b)) {
-        Some(y) => (c.transpose() * y).norm(),
-        None => f64::NAN,
-    }
-}
-
-/// Step 4: brackets by differences at sample configurations.
-fn numeric_verdict(d: &Derivation, analysis: &mut Analysis, why: &str, options: &Options) {
-    let cert = &mut analysis.certificate;
-    cert.method = Some(Method::Numeric);
-    let law = match &analysis.numeric {
-        Ok(law) => law,
-        Err(e) => {
-            cert.proof = format!(
-                "Not decided symbolically: {why}; the numeric fallback needs numbers: {e}."
-            );
-            return;
-        }
-    };
-    let samples = sample_configurations(d, law, options);
-    // Per sample and pair: (distance from D, error estimate, scale).
-    let mut worst: Option<(f64, Witness)> = None;
-    let mut largest_consistent: f64 = 0.0;
-    let mut checked = 0;
-    let mut inconclusive = false;
-    for q in &samples {
-        let (Ok(a), Ok(brackets)) = (law.columns(q), law.brackets(q)) else { continue };
-        checked += 1;
-        for b in brackets {
-            let delta = numeric::off_distribution(&a, &b.value);
-            // What rounding alone leaves in a bracket of this size.
-            let floor = 1e-10 * b.scale;
-            let noise = b.error + floor;
-            let ratio = delta / noise;
-            if ratio > 100.0 {
-                if worst.as_ref().is_none_or(|(r, _)| ratio > *r) {
-                    worst = Some((
-                        ratio,
-                        Witness {
-                            q: q.clone(),
-                            q_exact: None,
-                            params: options
-                                .params
-                                .iter()
-                                .map(|(k, v)| format!("{k} = {v}"))
-                                .collect(),
-                            pair: (b.i + 1, b.j + 1),
-                            bracket: b.value.as_slice().to_vec(),
-                            off_distribution: delta,
-                            exact: false,
-                            error_estimate: Some(b.error),
-                        },
-                    ));
-                }
-            } else if ratio > 10.0 {
-                inconclusive = true;
-            } else {
-                largest_consistent = largest_consistent.max(delta / b.scale.max(f64::MIN_POSITIVE));
-            }
-        }
-    }
-    let how = format!(
-        "central differences of the interpreted law (Richardson extrapolation over joint steps of {}, half and a quarter of it) at {checked} configurations",
-        numeric::STEP
-    );
-    if checked == 0 {
-        cert.proof = format!("Not decided symbolically: {why}; numeric fallback: no regular sample configuration was found.");
-        return;
-    }
-    if let Some((ratio, w)) = worst {
-        cert.verdict = Verdict::NotRepeatable;
-        cert.proof = format!(
-            "Numeric, not a proof: {why}. With brackets by {how}: at q = ({}) the bracket [a{}, a{}] is at distance {:.3e} from D, {ratio:.1e} times its error estimate {:.1e}, so D is not involutive there and the law is not repeatable (subject to the error estimate).",
-            w.q.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", "),
-            w.pair.0,
-            w.pair.1,
-            w.off_distribution,
-            w.error_estimate.unwrap_or(f64::NAN)
-        );
-        cert.witness = Some(w);
-    } else if inconclusive {
-        cert.verdict = Verdict::NotAnalysed;
-        cert.proof = format!("Numeric and inconclusive: {why}. With brackets by {how}, some bracket leaves D by between 10 and 100 times its error estimate.");
-    } else {
-        cert.verdict = Verdict::Repeatable;
-        cert.proof = format!(
-            "Numeric, not a proof: {why}. With brackets by {how}, every bracket is within 10 times its error estimate of D (largest distance {largest_consistent:.1e} relative to the bracket's terms): consistent with an involutive D at these configurations."
-        );
-    }
-}
-
-/// Up to `options.samples` configurations where the law is regular and well conditioned:
-/// deterministic pseudo-random points inside the joint limits (within [−π, π] for a joint
-/// without limits).
-fn sample_configurations(d: &Derivation, law: &NumericLaw, options: &Options) -> Vec<Vec<f64>> {
-    let mut state: u64 = 0x6365_7274_6966_7921;
-    let mut next = move || {
-        state =
-            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut out = Vec::new();
-    for _ in 0..options.samples * 20 {
-        if out.len() >= options.samples {
-            break;
-        }
-        let q: Vec<f64> = d
-            .model
-            .limits
-            .iter()
-            .map(|l| {
-                let (lo, hi) = match l {
-                    Some((lo, hi)) if lo.is_finite() && hi.is_finite() => (*lo, *hi),
-                    _ => (-std::f64::consts::PI, std::f64::consts::PI),
-                };
-                // The middle 80 % of the range.
-                let mid = 0.5 * (lo + hi);
-                mid + 0.8 * (hi - lo) * (next() - 0.5)
-            })
-            .collect();
-        // Well away from singularities, where differences are reliable: the columns must
-        // exist at the largest step around q too, and J must be well conditioned.
-        let Ok(j) = law.jacobian(&q) else { continue };
-        let sv = j.svd(false, false).singular_values;
-        let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
-        if lo.is_nan() || lo <= 1e-3 * hi || law.columns(&q).is_err() {
-            continue;
-        }
-        out.push(q);
-    }
-    out
 }
 
 #[cfg(test)]
