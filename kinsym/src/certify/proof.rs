@@ -77,8 +77,19 @@ pub(super) fn symbolic(
         }
         ZeroTest::NonZero { index, terms } => {
             let (i, j, which) = pair_name(index);
+            let reduction = match bracket::zero_test(graph, &brackets.annihilated, &mut budget) {
+                ZeroTest::AllZero => format!("{nu}·Nᵢ ≡ 0 by the normal form"),
+                ZeroTest::NonZero { .. } => {
+                    return Ok(Outcome::Abandoned(format!(
+                        "the normal form says {nu}·Nᵢ ≢ 0, which contradicts the construction"
+                    )));
+                }
+                ZeroTest::TooLarge { .. } => format!(
+                    "{nu}·Nᵢ ≡ 0 by construction, an identity beyond what is left of the budget to re-check"
+                ),
+            };
             let text = format!(
-                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d² (as {nu}·Nᵢ ≡ 0). For (i, j) = ({i}, {j}), {which}{nu}·[N{i}, N{j}] is not identically zero (its normal form has {terms} terms):"
+                "The columns are aᵢ = Nᵢ/d with d = {den}; the component of [aᵢ, aⱼ] off D is {nu}·[Nᵢ, Nⱼ]/d² ({reduction}). For (i, j) = ({i}, {j}), {which}{nu}·[N{i}, N{j}] is not identically zero (its normal form has {terms} terms):"
             );
             let pair_index = index / r;
             Ok(Outcome::Disproved { text, columns, brackets, pair_index })
