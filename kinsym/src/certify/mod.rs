@@ -228,7 +228,7 @@ pub struct Options {
 }
 
 impl Default for Options {
-    /// 50 000 terms and 2·10⁷ term operations (a few seconds in a release build), 6 numeric
+    /// 50 000 terms and 2·10⁷ term operations (2 to 12 s at most in a release build), 6 numeric
     /// samples, 400 witness candidates, the laws' singularity threshold.
     fn default() -> Self {
         Options {

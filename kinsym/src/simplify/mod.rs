@@ -65,7 +65,10 @@ pub fn simplify_with_limit(
 /// size of every intermediate polynomial (as [`simplify_with_limit`]'s limit does) and `work`
 /// the term operations (products of terms, rewrites modulo sin² + cos² = 1, terms added) left
 /// to spend. Work is counted, not timed, so the same input gets the same answer on every
-/// machine; on a 2-core machine of 2026, 10⁸ operations took about 10 s (release build).
+/// machine. What an operation costs varies with the size of the coefficients and monomials:
+/// on this project's 2-core machine (release build) 10⁷ operations took 1.2 s for a planar 4R,
+/// 1.7 s for the iiwa7 and 6 s for the PUMA on a turntable, whose decimal lengths make large
+/// rationals.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Budget {
     /// The most terms of any intermediate polynomial.
