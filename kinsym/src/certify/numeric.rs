@@ -87,10 +87,10 @@ impl NumericLaw {
     pub(super) fn columns(&self, q: &[f64]) -> Result<DMatrix<f64>, Singular> {
         let (n, m) = (self.n, self.m);
         let j = self.jacobian(q)?;
-        let sv = j.clone().svd(false, false).singular_values;
-        let (lo, hi) = sv.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
-        if hi == 0.0 || lo <= self.ratio * hi {
-            return Err(SolveError::Kinematic { sigma_min: lo }.to_string());
+        // The kinematic measure every law uses (`solve::singularity`).
+        let measure = crate::solve::singularity::kinematic_measure(&j);
+        if measure < self.ratio {
+            return Err(SolveError::Kinematic { measure, threshold: self.ratio }.to_string());
         }
         match self.law {
             Law::PseudoInverse => pseudo_inverse(&j).map_err(|e| e.to_string()),
