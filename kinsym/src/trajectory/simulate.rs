@@ -22,7 +22,7 @@ use nalgebra::DVector;
 
 use super::integrate::{dormand_prince, rk4, Integrator, Rhs};
 use super::{Path, TrajectoryError};
-use crate::solve::singularity::singularity_distance;
+use crate::solve::singularity::{extended_measure, singularity_distance};
 use crate::solve::{ConstrainedSolver, Model, SolveError, VelocitySolver};
 
 /// What to do when a joint leaves its limits.
@@ -226,6 +226,9 @@ pub struct Metrics {
     /// min |det J_e| (the objective's J_e, whatever the law), including the point where a run
     /// stopped at a singularity.
     pub min_abs_det_je: f64,
+    /// min μ_E, the scale-free regularity of J_e with unit rows (`solve::singularity`; the
+    /// objective's J_e, whatever the law): how near the run came to a singularity of (4.3).
+    pub min_mu_e: f64,
     /// max ‖q̇‖.
     pub max_qdot: f64,
     /// max |G| (the largest component).
@@ -359,6 +362,7 @@ pub fn simulate_with_progress(
                 tracking_error_max: 0.0,
                 min_sigma_j: f64::INFINITY,
                 min_abs_det_je: f64::INFINITY,
+                min_mu_e: f64::INFINITY,
                 max_qdot: 0.0,
                 g_max: 0.0,
             },
@@ -586,6 +590,7 @@ impl State {
         let m = &mut self.run.metrics;
         m.min_sigma_j = m.min_sigma_j.min(lin.sigma_min());
         m.min_abs_det_je = m.min_abs_det_je.min(lin.det_je.abs());
+        m.min_mu_e = m.min_mu_e.min(extended_measure(&lin.extended_jacobian()));
         m.g_max = m.g_max.max(lin.constraint_max());
         Ok(())
     }

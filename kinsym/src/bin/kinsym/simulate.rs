@@ -150,6 +150,7 @@ fn run_json(outcome: &Outcome, closed: bool) -> Value {
                 "tracking_error_max": json_number(m.tracking_error_max),
                 "min_sigma_J": json_number(m.min_sigma_j),
                 "min_abs_det_Je": json_number(m.min_abs_det_je),
+                "min_mu_E": json_number(m.min_mu_e),
                 "G_max": json_number(m.g_max),
                 "max_qdot": json_number(m.max_qdot),
                 "steps": run.steps,
@@ -186,8 +187,8 @@ fn text_table(outcomes: &[Outcome], closed: bool) -> String {
         format!("{:<26} {:>10}", "law", "end error")
     };
     s.push_str(&format!(
-        " {:>10} {:>10} {:>10} {:>10} {:>10}  status\n",
-        "tracking", "min σ(J)", "min|detJe|", "max |G|", "max |q̇|"
+        " {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  status\n",
+        "tracking", "min σ(J)", "min|detJe|", "min μ_E", "max |G|", "max |q̇|"
     ));
     for o in outcomes {
         match &o.run {
@@ -212,10 +213,11 @@ fn text_table(outcomes: &[Outcome], closed: bool) -> String {
                     s.push_str(&format!("{:<26} {:>10}", o.law.name(), sci(end)));
                 }
                 s.push_str(&format!(
-                    " {:>10} {:>10} {:>10} {:>10} {:>10}  {status}\n",
+                    " {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  {status}\n",
                     sci(m.tracking_error_max),
                     sci(m.min_sigma_j),
                     sci(m.min_abs_det_je),
+                    sci(m.min_mu_e),
                     sci(m.g_max),
                     sci(m.max_qdot),
                 ));
