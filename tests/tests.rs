@@ -2,6 +2,7 @@
 //! that linking stays cheap.
 
 mod arms;
+mod c_header;
 mod codegen;
 mod derivation;
 mod derive;

@@ -26,6 +26,7 @@
 //! files) and `write.rs` ([`write_solvers`] for build scripts); the symbolic linear algebra they
 //! use is `matrix`'s.
 
+pub mod c;
 mod choice;
 mod kernels;
 mod module;

@@ -77,9 +77,13 @@ enum Command {
     Emit {
         #[command(flatten)]
         problem: Problem,
-        /// The solver's name in the generated header.
-        #[arg(long, default_value = "solver")]
-        name: String,
+        /// The solver's name in the generated header (Rust; default `solver`) or the prefix of
+        /// every C function and macro (default `kinsym`).
+        #[arg(long)]
+        name: Option<String>,
+        /// The language of the output: a Rust module, or one C99 header (also valid C++).
+        #[arg(long, value_enum, default_value = "rust")]
+        lang: Lang,
         /// Print the op counts of the generated functions instead of the source.
         #[arg(long)]
         stats: bool,
@@ -99,6 +103,15 @@ enum Command {
     /// an exact witness when it is not; the brackets at a configuration (--at) and the
     /// predicted first-cycle drift of a small loop (--loop).
     Certify(certify::CertifyArgs),
+}
+
+/// The languages `kinsym emit` writes.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Lang {
+    /// A Rust module (kernels, `Solver`, `ik`).
+    Rust,
+    /// A C99 header of the kernels.
+    C,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -178,7 +191,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             writeln!(out, "{summary}")?;
         }
         Command::Simulate(args) => simulate::run(&args, out)?,
-        Command::Emit { problem, name, stats } => {
+        Command::Emit { problem, name, lang, stats } => {
             if problem.param.is_some() {
                 // Code generation bakes the robot into the kernels; --param only binds values
                 // for numeric evaluation (eval, poles, map, simulate).
@@ -187,12 +200,16 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             let d = derive(&mut graph, &problem)?;
             if stats {
                 out.write_all(kinsym::emit::stats(&mut graph, &d)?.as_bytes())?;
+            } else if lang == Lang::C {
+                let prefix = name.as_deref().unwrap_or("kinsym");
+                out.write_all(kinsym::emit::c::emit_c(&mut graph, &d, prefix)?.as_bytes())?;
             } else {
                 let source = format!(
                     "kinsym emit --robot {} --objective {}",
                     problem.robot, problem.objective
                 );
-                let (text, _) = kinsym::emit::emit_rust(&mut graph, &d, &name, &source)?;
+                let name = name.as_deref().unwrap_or("solver");
+                let (text, _) = kinsym::emit::emit_rust(&mut graph, &d, name, &source)?;
                 out.write_all(text.as_bytes())?;
             }
         }
