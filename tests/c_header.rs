@@ -1,82 +1,137 @@
-//! The C99 header of `kinsym emit --lang c` (issue 18): for planar3r + sin_sq(2,3) and iiwa7 +
-//! joint_centering it compiles without a warning as C99 (`-std=c99 -Wall -Wextra -Wpedantic
-//! -Werror`) and as C++17, and its q̇, det J_e, J and guard agree with the compiled Rust kernels
-//! of `generated/` (the same specs) at 1 000 random configurations to 1e-13 relative.
+//! The C99 headers (issue 18), for every spec in `generated/robots/` (a test below fails when a
+//! spec has no row here):
+//!
+//! - the header `generated/`'s build script wrote into `OUT_DIR` (the spec's `lang = ["rust",
+//!   "c"]`) is byte for byte the one emitted here from a fresh derivation: emission is
+//!   deterministic across processes and the two paths agree;
+//! - it compiles without a warning as C99 (`-std=c99 -Wall -Wextra -Wpedantic -Werror`) and as
+//!   C++17 (`-Wall -Wextra -Werror`);
+//! - every kernel of it (q̇, det J_e, Hadamard's bound, the guard, J, J_e, g, G, f) agrees with
+//!   the compiled Rust kernel in the same precision at 1 000 random configurations: to 1e-13
+//!   relative in double precision (both print one program; only libm's sin and cos differ, by
+//!   an ulp);
+//! - for the double-precision specs, the `float` header's q̇ agrees with the double kernel
+//!   within the single-precision bound of `tests/single_precision.rs` (`F32_BOUND`·u·cond(J_e)).
 
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use kinsym::emit;
+use kinsym::emit::{self, Float, Kernels};
 use kinsym::Graph;
 
-fn header(spec_name: &str, prefix: &str) -> String {
+use crate::single_precision::{cond, relative_error, F32_BOUND, U32};
+
+/// The derivation of a spec of `generated/robots/`, its kernels, and the spec.
+fn kernels(spec_name: &str) -> (kinsym::derivation::Derivation, Kernels, emit::SolverSpec) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
     let text = std::fs::read_to_string(dir.join(format!("{spec_name}.toml"))).unwrap();
     let spec = emit::parse_spec(&text).unwrap();
     let mut g = Graph::new();
     let d = emit::derive_spec(&mut g, &spec, &dir).unwrap();
-    emit::c::emit_c(&mut g, &d, prefix).unwrap()
+    let k = Kernels::new(&mut g, &d).unwrap();
+    (d, k, spec)
 }
 
-/// Writes the header and a harness that reads n + m numbers a line and prints q̇, det J_e, the
-/// guard and J; compiles it (C99) and checks the header as C++17. Returns the executable.
-fn build(prefix: &str, header_text: &str, n: usize, m: usize) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("kinsym-c-header-{prefix}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join(format!("{prefix}.h")), header_text).unwrap();
-    let reads: String =
-        (0..n).map(|i| format!(" &q[{i}],")).chain((0..m).map(|i| format!(" &x[{i}],"))).collect();
-    let format: String = vec!["%lf"; n + m].join(" ");
-    let main = format!(
-        r#"#include <stdio.h>
-#include "{prefix}.h"
-int main(void) {{
-    double q[{n}], x[{m}], qd[{n}], det, guard[3], J[{m}][{n}];
-    int i, j;
-    while (scanf("{format}",{reads_trimmed}) == {count}) {{
-        {prefix}_qdot(q, x, qd, &det);
-        for (i = 0; i < {n}; i++) printf("%.17g ", qd[i]);
-        printf("%.17g ", det);
-        {prefix}_qdot_guarded(q, x, qd, &det, guard);
-        for (i = 0; i < 3; i++) printf("%.17g ", guard[i]);
-        {prefix}_jacobian(q, J);
-        for (i = 0; i < {m}; i++) for (j = 0; j < {n}; j++) printf("%.17g ", J[i][j]);
-        printf("\n");
+/// The sizes of a solver's kernels' outputs: n, m, r and the number of values of f.
+#[derive(Clone, Copy)]
+struct Shape {
+    n: usize,
+    m: usize,
+    forward: usize,
+}
+
+/// C that calls every kernel of the header with prefix `p` (type `ty`) on `q`, `x` (doubles)
+/// and prints the values, in the order of `Row`.
+fn calls(p: &str, ty: &str, s: Shape) -> String {
+    let Shape { n, m, forward } = s;
+    let r = n - m;
+    let f_decl = if forward == 16 {
+        format!("{ty} f[4][4];")
+    } else if forward == 9 {
+        format!("{ty} f[3][3];")
+    } else {
+        format!("{ty} f[{forward}];")
+    };
+    let f_print = if forward == 16 || forward == 9 {
+        let k = if forward == 16 { 4 } else { 3 };
+        format!("for (i = 0; i < {k}; i++) for (j = 0; j < {k}; j++) printf(\"%.17g \", (double)f[i][j]);")
+    } else {
+        format!("for (i = 0; i < {forward}; i++) printf(\"%.17g \", (double)f[i]);")
+    };
+    format!(
+        r#"    {{
+        {ty} qq[{n}], xx[{m}], qd[{n}], det, bound, guard[3], J[{m}][{n}], Je[{n}][{n}], G[{r}];
+        {f_decl}
+        for (i = 0; i < {n}; i++) qq[i] = ({ty})q[i];
+        for (i = 0; i < {m}; i++) xx[i] = ({ty})x[i];
+        {p}_qdot(qq, xx, qd, &det);
+        for (i = 0; i < {n}; i++) printf("%.17g ", (double)qd[i]);
+        printf("%.17g ", (double)det);
+        {p}_qdot_with_bound(qq, xx, qd, &det, &bound);
+        printf("%.17g ", (double)bound);
+        {p}_qdot_guarded(qq, xx, qd, &det, guard);
+        for (i = 0; i < 3; i++) printf("%.17g ", (double)guard[i]);
+        {p}_jacobian(qq, J);
+        for (i = 0; i < {m}; i++) for (j = 0; j < {n}; j++) printf("%.17g ", (double)J[i][j]);
+        {p}_extended_jacobian(qq, Je);
+        for (i = 0; i < {n}; i++) for (j = 0; j < {n}; j++) printf("%.17g ", (double)Je[i][j]);
+        printf("%.17g ", (double){p}_objective(qq));
+        {p}_constraint(qq, G);
+        for (i = 0; i < {r}; i++) printf("%.17g ", (double)G[i]);
+        {p}_forward(qq, f);
+        {f_print}
     }}
-    return 0;
-}}
-"#,
-        reads_trimmed = reads.trim_end_matches(','),
-        count = n + m
+"#
+    )
+}
+
+/// Writes the headers (prefix, type, text) and a harness that reads n + m numbers a line and
+/// prints every kernel of each header; compiles it as C99 and each header as C++17. Returns the
+/// executable.
+fn build(name: &str, headers: &[(String, &str, String)], s: Shape) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("kinsym-c-header-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let Shape { n, m, .. } = s;
+    let mut main = String::from("#include <stdio.h>\n");
+    for (prefix, _, text) in headers {
+        std::fs::write(dir.join(format!("{prefix}.h")), text).unwrap();
+        let _ = writeln!(main, "#include \"{prefix}.h\"");
+    }
+    let reads: Vec<String> =
+        (0..n).map(|i| format!("&q[{i}]")).chain((0..m).map(|i| format!("&x[{i}]"))).collect();
+    let format = vec!["%lf"; n + m].join(" ");
+    let _ = write!(
+        main,
+        "int main(void) {{\n    double q[{n}], x[{m}];\n    int i, j;\n    while (scanf(\"{format}\", {}) == {}) {{\n",
+        reads.join(", "),
+        n + m
     );
+    for (prefix, ty, _) in headers {
+        main.push_str(&calls(prefix, ty, s));
+    }
+    main.push_str("        printf(\"\\n\");\n    }\n    return 0;\n}\n");
     std::fs::write(dir.join("main.c"), main).unwrap();
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    // -O1: the large headers (a 7-joint pose solver has thousands of values per kernel) compile
+    // in seconds; the arithmetic is IEEE at every level (no -ffast-math).
     let c = Command::new(&cc)
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Werror",
-            "-O1",
-            "main.c",
-            "-lm",
-            "-o",
-            "harness",
-        ])
+        .args(["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "main.c"])
+        .args(["-lm", "-o", "harness"])
         .current_dir(&dir)
         .output()
         .unwrap();
     assert!(c.status.success(), "{cc}: {}", String::from_utf8_lossy(&c.stderr));
-    let cxx = Command::new("c++")
-        .args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", "-x", "c++"])
-        .arg(format!("{prefix}.h"))
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(cxx.status.success(), "c++: {}", String::from_utf8_lossy(&cxx.stderr));
+    for (prefix, _, _) in headers {
+        let cxx = Command::new("c++")
+            .args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", "-x", "c++"])
+            .arg(format!("{prefix}.h"))
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(cxx.status.success(), "c++ {prefix}.h: {}", String::from_utf8_lossy(&cxx.stderr));
+    }
     dir.join("harness")
 }
 
@@ -93,6 +148,7 @@ fn run(exe: &Path, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()));
     let out = child.wait_with_output().unwrap();
     writer.join().unwrap().unwrap();
+    let _ = std::fs::remove_dir_all(exe.parent().unwrap());
     String::from_utf8(out.stdout)
         .unwrap()
         .lines()
@@ -100,6 +156,9 @@ fn run(exe: &Path, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// 1 000 inputs: q uniform in [−3, 3]ⁿ (every preset's limits are wider or absent), ẋ in
+/// [−3, 3]ᵐ, each a single-precision number, so that the double and the float kernels are
+/// evaluated at the same point and their difference is the arithmetic's alone.
 fn inputs(n: usize, m: usize) -> Vec<Vec<f64>> {
     let mut state = 0x0c99_2026u64;
     (0..1000)
@@ -109,64 +168,193 @@ fn inputs(n: usize, m: usize) -> Vec<Vec<f64>> {
                     state ^= state << 13;
                     state ^= state >> 7;
                     state ^= state << 17;
-                    ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
+                    let x = ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0;
+                    f64::from(x as f32)
                 })
                 .collect()
         })
         .collect()
 }
 
-#[track_caller]
-fn close(what: &str, a: f64, b: f64) {
-    assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "{what}: C {a} vs Rust {b}");
+/// The Rust kernels' values at (q, ẋ), in the order the harness prints them, as f64.
+struct Row {
+    values: Vec<f64>,
+    /// J_e at q (for the condition number).
+    je: Vec<Vec<f64>>,
 }
 
-macro_rules! agrees {
-    ($test:ident, $spec:ident, $n:literal, $m:literal) => {
-        #[test]
-        fn $test() {
-            use generated::$spec as rust;
-            let exe =
-                build(stringify!($spec), &header(stringify!($spec), stringify!($spec)), $n, $m);
-            let cases = inputs($n, $m);
-            let rows = run(&exe, &cases);
-            assert_eq!(rows.len(), cases.len());
-            for (v, row) in cases.iter().zip(&rows) {
-                let q: [f64; $n] = std::array::from_fn(|i| v[i]);
-                let x: [f64; $m] = std::array::from_fn(|i| v[$n + i]);
-                let (qd, det) = rust::qdot(&q, &x);
-                // Compare where q̇ is meaningful (away from det J_e = 0).
-                let scale = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-                if scale.is_nan() || scale >= 1e6 {
-                    continue;
-                }
-                for i in 0..$n {
-                    assert!(
-                        (row[i] - qd[i]).abs() <= 1e-13 * scale,
-                        "q̇[{i}] at {q:?}: {} vs {}",
-                        row[i],
-                        qd[i]
-                    );
-                }
-                close("det J_e", row[$n], det);
-                let (_, _, guard) = rust::qdot_guarded(&q, &x);
-                let g = [guard.kinematic_num, guard.kinematic_den, guard.inverse_norm_sq];
-                for i in 0..3 {
-                    assert!(
-                        (row[$n + 1 + i] - g[i]).abs() <= 1e-12 * g[i].abs().max(1.0),
-                        "guard[{i}]"
-                    );
-                }
-                let j = rust::jacobian(&q);
-                for r in 0..$m {
-                    for c in 0..$n {
-                        close("J", row[$n + 4 + r * $n + c], j[r][c]);
-                    }
-                }
+macro_rules! rust_row {
+    ($module:path, $float:ty, $n:literal, $m:literal, $v:expr) => {{
+        use $module as rust;
+        let v: &Vec<f64> = $v;
+        let q: [$float; $n] = std::array::from_fn(|i| v[i] as $float);
+        let x: [$float; $m] = std::array::from_fn(|i| v[$n + i] as $float);
+        let mut values: Vec<f64> = Vec::new();
+        let (qd, det) = rust::qdot(&q, &x);
+        values.extend(qd.iter().map(|&v| f64::from(v)));
+        values.push(f64::from(det));
+        values.push(f64::from(rust::qdot_with_bound(&q, &x).2));
+        let (_, _, guard) = rust::qdot_guarded(&q, &x);
+        values.extend([guard.kinematic_num, guard.kinematic_den, guard.inverse_norm_sq]);
+        values.extend(rust::jacobian(&q).iter().flatten().map(|&v| f64::from(v)));
+        let je = rust::extended_jacobian(&q);
+        values.extend(je.iter().flatten().map(|&v| f64::from(v)));
+        values.push(f64::from(rust::objective(&q)));
+        values.extend(rust::constraint(&q).iter().map(|&v| f64::from(v)));
+        values.extend(flat(&rust::forward(&q)));
+        let je = je.iter().map(|r| r.iter().map(|&v| f64::from(v)).collect()).collect();
+        Row { values, je }
+    }};
+}
+
+/// The values of `forward`'s output, row-major.
+fn flat<T: Flatten + ?Sized>(t: &T) -> Vec<f64> {
+    t.flatten_values()
+}
+
+trait Flatten {
+    fn flatten_values(&self) -> Vec<f64>;
+}
+impl<const K: usize> Flatten for [f64; K] {
+    fn flatten_values(&self) -> Vec<f64> {
+        self.to_vec()
+    }
+}
+impl<const K: usize> Flatten for [f32; K] {
+    fn flatten_values(&self) -> Vec<f64> {
+        self.iter().map(|&v| f64::from(v)).collect()
+    }
+}
+impl<const K: usize, const L: usize> Flatten for [[f64; K]; L] {
+    fn flatten_values(&self) -> Vec<f64> {
+        self.iter().flatten().copied().collect()
+    }
+}
+impl<const K: usize, const L: usize> Flatten for [[f32; K]; L] {
+    fn flatten_values(&self) -> Vec<f64> {
+        self.iter().flatten().map(|&v| f64::from(v)).collect()
+    }
+}
+
+/// Checks one spec: the build script's header equals a fresh emission; the header compiles as
+/// C99 and C++17; its kernels agree with the Rust ones; and (for a double spec) the float
+/// header's q̇ is within the single-precision bound.
+fn check(name: &str, built: &str, rows: impl Fn(&Vec<f64>) -> Row, s: Shape) {
+    let (d, k, spec) = kernels(name);
+    let fresh = emit::c::header(&d, &k, name, spec.float);
+    assert!(built == fresh, "{name}: the build script's header differs from a fresh emission");
+    let (ty, single) = match spec.float {
+        Float::F64 => ("double", true),
+        Float::F32 => ("float", false),
+    };
+    let mut headers = vec![(name.to_owned(), ty, fresh)];
+    let single_prefix = format!("{name}_single");
+    if single {
+        headers.push((
+            single_prefix.clone(),
+            "float",
+            emit::c::header(&d, &k, &single_prefix, Float::F32),
+        ));
+    }
+    let exe = build(name, &headers, s);
+    let cases = inputs(s.n, s.m);
+    let out = run(&exe, &cases);
+    assert_eq!(out.len(), cases.len(), "{name}: the harness printed too few lines");
+    let per_header = out[0].len() / headers.len();
+    let mut worst_single = 0.0f64;
+    for (v, printed) in cases.iter().zip(&out) {
+        let row = rows(v);
+        assert_eq!(row.values.len(), per_header, "{name}: values per header");
+        let kappa = cond(&row.je);
+        // Where J_e is nearly singular, q̇ and the guard's ‖Ĵ_e⁻¹‖² are not worth comparing.
+        let regular = kappa < 1e8;
+        let c = &printed[..per_header];
+        for (i, (a, b)) in c.iter().zip(&row.values).enumerate() {
+            // q̇ and ‖Ĵ_e⁻¹‖_F² (the guard's third value) are as sensitive as J_e is ill
+            // conditioned.
+            let conditioned = i < s.n || i == s.n + 4;
+            if conditioned && !regular {
+                continue;
             }
+            let scale = if i < s.n {
+                row.values[..s.n].iter().fold(1.0f64, |m, v| m.max(v.abs()))
+            } else {
+                b.abs().max(1.0)
+            };
+            // The same program in the same precision: only sin and cos (two libms) may differ,
+            // by an ulp, which the conditioned values amplify by up to cond(J_e).
+            let amplification = if conditioned { kappa.max(1.0) } else { 1.0 };
+            let tolerance = match spec.float {
+                Float::F64 => (1e-13f64).max(1e-15 * amplification),
+                Float::F32 => F32_BOUND * U32 * amplification,
+            };
+            assert!(
+                (a - b).abs() <= tolerance * scale,
+                "{name}: value {i} at {v:?}: C {a} vs Rust {b} (cond J_e = {kappa:.3e})"
+            );
+        }
+        if single && regular {
+            let qd32 = &printed[per_header..per_header + s.n];
+            let e = relative_error(qd32, &row.values[..s.n]);
+            worst_single = worst_single.max(e / (U32 * kappa));
+            assert!(
+                e <= F32_BOUND * U32 * kappa,
+                "{name}: float q̇ at {v:?}: relative error {e:.3e}, cond(J_e) = {kappa:.3e}"
+            );
+        }
+    }
+    if single {
+        println!("{name}: C float q̇, max relative error / (u·cond J_e) = {worst_single:.2}");
+    }
+}
+
+macro_rules! presets {
+    ($($test:ident: $spec:ident, $float:ty, $n:literal, $m:literal, $forward:literal;)*) => {
+        $(
+            #[test]
+            fn $test() {
+                check(
+                    stringify!($spec),
+                    generated::$spec::C_HEADER,
+                    |v| rust_row!(generated::$spec, $float, $n, $m, v),
+                    Shape { n: $n, m: $m, forward: $forward },
+                );
+            }
+        )*
+
+        /// Every spec of `generated/robots/` has a row in `presets!`.
+        #[test]
+        fn every_preset_spec_is_checked() {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+            let mut specs: Vec<String> = std::fs::read_dir(dir)
+                .unwrap()
+                .filter_map(|e| {
+                    let p = e.unwrap().path();
+                    (p.extension()? == "toml").then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
+                })
+                .collect();
+            specs.sort();
+            let mut checked = vec![$(stringify!($spec).to_owned()),*];
+            checked.sort();
+            assert_eq!(specs, checked);
         }
     };
 }
 
-agrees!(planar3r_header_agrees_with_the_rust_kernels, planar3r_sin_sq, 3, 2);
-agrees!(iiwa7_header_agrees_with_the_rust_kernels, iiwa7_joint_centering, 7, 6);
+presets! {
+    planar3r_sin_sq_header: planar3r_sin_sq, f64, 3, 2, 2;
+    planar3r_manipulability_header: planar3r_manipulability, f64, 3, 2, 2;
+    planar4r_sin_sq_header: planar4r_sin_sq, f64, 4, 2, 2;
+    planar5r_sin_sq_header: planar5r_sin_sq, f64, 5, 2, 2;
+    planar6r_sin_sq_header: planar6r_sin_sq, f64, 6, 2, 2;
+    planar7r_sin_sq_header: planar7r_sin_sq, f64, 7, 2, 2;
+    planar8r_sin_sq_header: planar8r_sin_sq, f64, 8, 2, 2;
+    wrist4_manipulability_header: wrist4_manipulability, f64, 4, 3, 9;
+    iiwa7_joint_centering_header: iiwa7_joint_centering, f64, 7, 6, 16;
+    iiwa14_joint_centering_header: iiwa14_joint_centering, f64, 7, 6, 16;
+    iiwa14_manipulability2_header: iiwa14_manipulability2, f64, 7, 6, 16;
+    panda_joint_centering_header: panda_joint_centering, f64, 7, 6, 16;
+    panda_manipulability2_header: panda_manipulability2, f64, 7, 6, 16;
+    planar3r_sin_sq_f32_header: planar3r_sin_sq_f32, f32, 3, 2, 2;
+    iiwa7_joint_centering_f32_header: iiwa7_joint_centering_f32, f32, 7, 6, 16;
+}

@@ -12,5 +12,6 @@ mod ik;
 mod poles;
 mod properties;
 mod robustness;
+mod single_precision;
 mod symbolic;
 mod trajectory;

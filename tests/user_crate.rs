@@ -45,6 +45,36 @@ kinsym = {{ path = {kinsym:?} }}
     )
 }
 
+/// The manifest of a `#![no_std]` firmware crate: `libm` and the derive (a proc-macro, built
+/// for the host) only, so that `std` is nowhere in its target's crate graph; a static library
+/// with `panic = "abort"`, so that building it links core, libm and the emitted code.
+fn no_std_manifest(name: &str) -> String {
+    let derive = workspace().join("kinsym-derive");
+    format!(
+        r#"[package]
+name = "{name}"
+version = "0.0.0"
+edition = "2021"
+publish = false
+
+[lib]
+crate-type = ["staticlib", "rlib"]
+
+[dependencies]
+libm = "0.2"
+kinsym-derive = {{ path = {derive:?} }}
+
+[profile.dev]
+panic = "abort"
+
+[profile.release]
+panic = "abort"
+
+[workspace]
+"#
+    )
+}
+
 /// A scratch crate in a fresh directory under the system's temporary directory.
 struct Scratch {
     dir: PathBuf,
@@ -53,10 +83,15 @@ struct Scratch {
 impl Scratch {
     /// Writes the crate `name` with the given files (paths relative to the crate root).
     fn new(name: &str, files: &[(&str, &str)]) -> Scratch {
+        Scratch::with_manifest(name, &manifest(name), files)
+    }
+
+    /// [`Scratch::new`] with a manifest of its own.
+    fn with_manifest(name: &str, manifest: &str, files: &[(&str, &str)]) -> Scratch {
         let dir = std::env::temp_dir().join(format!("kinsym-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("src")).unwrap();
-        std::fs::write(dir.join("Cargo.toml"), manifest(name)).unwrap();
+        std::fs::write(dir.join("Cargo.toml"), manifest).unwrap();
         // The workspace's lock file: the same dependency versions, no registry look-up.
         std::fs::copy(workspace().join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
         let scratch = Scratch { dir };
@@ -77,11 +112,13 @@ impl Scratch {
     fn cargo(&self, command: &str, args: &[&str]) -> String {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let target = Path::new(env!("CARGO_TARGET_TMPDIR")).join("user-crate");
-        let out = Command::new(cargo)
-            .arg(command)
-            .arg("--offline")
-            .arg("--target-dir")
-            .arg(&target)
+        let mut cmd = Command::new(cargo);
+        cmd.arg(command).arg("--offline");
+        // `cargo tree` builds nothing and takes no target directory.
+        if command != "tree" {
+            cmd.arg("--target-dir").arg(&target);
+        }
+        let out = cmd
             .args(args)
             .current_dir(&self.dir)
             // Flags meant for this workspace's build are not the user's.
@@ -158,7 +195,9 @@ fn emitted_code_passes_clippy() {
         let mut graph = kinsym::Graph::new();
         let d = kinsym::emit::derive_spec(&mut graph, &spec, &dir).unwrap();
         let source = format!("robots/{}", path.file_name().unwrap().to_string_lossy());
-        let (text, _) = kinsym::emit::emit_rust(&mut graph, &d, &spec.name, &source).unwrap();
+        let (text, _) =
+            kinsym::emit::emit_rust_for(&mut graph, &d, &spec.name, &source, spec.target())
+                .unwrap();
         lib += &format!("/// `{source}`.\npub mod {};\n", spec.name);
         files.push((format!("src/{}.rs", spec.name), text));
     }
@@ -171,6 +210,95 @@ fn emitted_code_passes_clippy() {
     let files: Vec<(&str, &str)> = files.iter().map(|(p, t)| (p.as_str(), t.as_str())).collect();
     let scratch = Scratch::new("clippy-emitted", &files);
     scratch.cargo("clippy", &["--lib", "--", "-D", "warnings"]);
+}
+
+/// `no_std` kernels (issue 18) in a `#![no_std]` static library that depends on `libm` and
+/// nothing of std: modules from `kinsym emit --no-std` in f64 and f32 (a planar 3R and the
+/// iiwa7 pose task) and derives with `no_std` (and `float = "f32"`), called from `extern "C"`
+/// functions a firmware's C code could link. It builds and passes clippy with warnings denied;
+/// std is not in its crate graph (cargo tree), so a use of it could not compile.
+#[test]
+fn no_std_kernels_build_in_a_no_std_static_library() {
+    let emit = |robot: &str, objective: &str, name: &str, float: kinsym::emit::Float| {
+        let spec = kinsym::problem::ProblemSpec {
+            robot: robot.into(),
+            objective: objective.into(),
+            ..Default::default()
+        };
+        let mut graph = kinsym::Graph::new();
+        let d = spec.derive(&mut graph).unwrap().derivation;
+        let target = kinsym::emit::Target { float, no_std: true };
+        kinsym::emit::emit_rust_for(&mut graph, &d, name, "no_std test", target).unwrap().0
+    };
+    let p3 = emit("planar3r", "sin_sq(2,3)", "p3", kinsym::emit::Float::F64);
+    let p3_single = emit("planar3r", "sin_sq(2,3)", "p3_single", kinsym::emit::Float::F32);
+    let iiwa = emit("iiwa7", "joint_centering", "iiwa7_single", kinsym::emit::Float::F32);
+    let lib = r#"//! Firmware: emitted no_std kernels behind a C ABI.
+#![no_std]
+
+/// `kinsym emit --robot planar3r --objective 'sin_sq(2,3)' --no-std`.
+pub mod p3;
+/// The same in f32.
+pub mod p3_single;
+/// The iiwa7 pose task in f32.
+pub mod iiwa7_single;
+
+/// A derived no_std solver.
+#[derive(kinsym_derive::Solver)]
+#[kinsym(robot = "planar:1,1,1", objective = "sin(q2)^2 + sin(q3)^2", no_std)]
+pub struct Planar3r;
+
+/// A derived no_std solver in f32.
+#[derive(kinsym_derive::Solver)]
+#[kinsym(robot = "planar:1,1,1", objective = "sin(q2)^2 + sin(q3)^2", no_std, float = "f32")]
+pub struct Planar3rSingle;
+
+/// q̇ of the iiwa7 in f32, or 0 where the guard refuses (thresholds 1e-4).
+///
+/// # Safety
+/// `q` points to 7 floats, `xdot` to 6, `qdot` to 7 writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn iiwa7_qdot_f32(q: *const [f32; 7], xdot: *const [f32; 6], qdot: *mut [f32; 7]) -> i32 {
+    let (qd, _, [num, den, inverse]) = iiwa7_single::qdot_guarded(&*q, &*xdot);
+    let accepted = num >= 1e-8 * den && inverse * 1e-8 <= 1.0;
+    *qdot = qd;
+    i32::from(accepted)
+}
+
+/// The planar 3R's kernels, each once, so that all are linked.
+///
+/// # Safety
+/// `q` points to 3 doubles, `out` to 4 writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn planar3r_all(q: *const [f64; 3], out: *mut [f64; 4]) {
+    let q = &*q;
+    let (qd, det) = p3::qdot(q, &[0.1, 0.2]);
+    let [mu_k, _] = p3::singularity_distance(q);
+    let f = Planar3r::forward(q);
+    let single = Planar3rSingle::qdot(&q.map(|v| v as f32), &[0.1, 0.2]).0;
+    *out = [qd[0] + f64::from(single[0]), det, mu_k, f[0] + f64::from(p3_single::objective(&[0.0; 3]))];
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {
+        core::hint::spin_loop();
+    }
+}
+"#;
+    let files = [
+        ("src/lib.rs", lib),
+        ("src/p3.rs", p3.as_str()),
+        ("src/p3_single.rs", p3_single.as_str()),
+        ("src/iiwa7_single.rs", iiwa.as_str()),
+    ];
+    let scratch = Scratch::with_manifest("no-std", &no_std_manifest("kinsym_no_std"), &files);
+    scratch.cargo("build", &["--lib"]);
+    scratch.cargo("clippy", &["--lib", "--", "-D", "warnings"]);
+    // The crates linked into the library (the derive runs on the host and links nothing).
+    let tree = scratch.cargo("tree", &["--edges", "normal,no-proc-macro", "--prefix", "none"]);
+    let crates: Vec<&str> = tree.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    assert_eq!(crates, ["kinsym_no_std", "libm"], "{tree}");
 }
 
 /// A build script that calls `write_solvers` on a spec naming a robot file (and tracks only

@@ -2,7 +2,8 @@
 //! `generated/robots/`. Each module has `qdot` (the branch-free extended-Jacobian kernel,
 //! returning q̇ and det J_e), `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
 //! `extended_jacobian`, a safe `Solver` wrapper, and position-level IK: `forward` (f(q)),
-//! `LIMITS`, and `ik` (`kinsym::ik::solve` on the module's kernels). The formatted sources are snapshotted in
+//! `LIMITS`, and `ik` (`kinsym::ik::solve` on the module's kernels), and `C_HEADER`, the same
+//! kernels as C99. The `_f32` modules are the same solvers in single precision (no `ik`). The formatted sources are snapshotted in
 //! `tests/snapshots/` of the workspace so that a change in the math shows up in review.
 // The emitted code and this wrapper handle user input without unwrap()/expect(), as in kinsym.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
@@ -17,6 +18,12 @@ macro_rules! solver {
         $(#[$doc])*
         pub mod $name {
             include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
+
+            /// The C99 header the build script wrote beside this module (the spec's
+            /// `lang = ["rust", "c"]`), functions prefixed with the module's name: what a
+            /// `cc` or CMake step of a user's build would include from `OUT_DIR`.
+            pub const C_HEADER: &str =
+                include_str!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".h"));
         }
     };
 }
@@ -74,4 +81,12 @@ solver! {
 solver! {
     /// Franka Emika Panda from its URDF, pose task, g = det JJᵀ.
     panda_manipulability2
+}
+solver! {
+    /// Example 4.3 in single precision: planar3r_sin_sq in f32.
+    planar3r_sin_sq_f32
+}
+solver! {
+    /// The iiwa7 preset with joint centering in single precision.
+    iiwa7_joint_centering_f32
 }

@@ -1,5 +1,5 @@
-//! `#[kinsym(robot = "…", objective = "…", task = "…", base = "…", tip = "…")]`, with the span
-//! of every value kept for error messages.
+//! `#[kinsym(robot = "…", objective = "…", task = "…", base = "…", tip = "…", float = "f32",
+//! no_std)]`, with the span of every value kept for error messages.
 
 use syn::{DeriveInput, LitStr};
 
@@ -10,11 +10,16 @@ pub struct Attrs {
     pub task: Option<LitStr>,
     pub base: Option<LitStr>,
     pub tip: Option<LitStr>,
+    /// `float = "f64" | "f32"`.
+    pub float: Option<LitStr>,
+    /// The `no_std` flag, where it was written.
+    pub no_std: Option<proc_macro2::Span>,
 }
 
 /// Reads the `kinsym` attributes of the input, collecting every error.
 pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
     let (mut robot, mut objective, mut task, mut base, mut tip) = (None, None, None, None, None);
+    let (mut float, mut no_std) = (None, None);
     let mut errors: Option<syn::Error> = None;
     let mut failed = false;
     let mut push = |e: syn::Error| match &mut errors {
@@ -23,6 +28,13 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
     };
     for a in input.attrs.iter().filter(|a| a.path().is_ident("kinsym")) {
         let result = a.parse_nested_meta(|meta| {
+            if meta.path.is_ident("no_std") {
+                if no_std.is_some() {
+                    return Err(meta.error("no_std is given twice; keep one"));
+                }
+                no_std = Some(meta.path.get_ident().map_or_else(proc_macro2::Span::call_site, |i| i.span()));
+                return Ok(());
+            }
             let slot = if meta.path.is_ident("robot") {
                 &mut robot
             } else if meta.path.is_ident("objective") {
@@ -33,9 +45,11 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
                 &mut base
             } else if meta.path.is_ident("tip") {
                 &mut tip
+            } else if meta.path.is_ident("float") {
+                &mut float
             } else {
                 return Err(meta.error(
-                    "unknown kinsym attribute; expected robot, objective, task, base or tip",
+                    "unknown kinsym attribute; expected robot, objective, task, base, tip, float or no_std",
                 ));
             };
             let value = meta.value()?.parse::<LitStr>()?;
@@ -65,7 +79,9 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attrs> {
         return Err(e);
     }
     match (robot, objective) {
-        (Some(robot), Some(objective)) => Ok(Attrs { robot, objective, task, base, tip }),
+        (Some(robot), Some(objective)) => {
+            Ok(Attrs { robot, objective, task, base, tip, float, no_std })
+        }
         _ => Err(syn::Error::new_spanned(&input.ident, "missing kinsym attributes")),
     }
 }

@@ -10,7 +10,10 @@
 //! ```
 //!
 //! The attribute takes `robot` (a preset, or a `.toml`/`.urdf` path relative to the crate),
-//! `objective`, and optionally `task`, `base` and `tip`. The struct gets the generated solver's
+//! `objective`, and optionally `task`, `base`, `tip`, `float = "f32"` (single-precision
+//! arithmetic; no `ik`) and the flag `no_std` (kernels on `core` and the `libm` crate, which
+//! the user's crate then depends on; no `solver`, no `ik`, no `kinsym` needed at run time, and
+//! `qdot_guarded` returns the guard as an array). The struct gets the generated solver's
 //! associated functions (`qdot`, `qdot_with_bound`, `jacobian`, `objective`, `constraint`,
 //! `extended_jacobian`, `solver`), the same code `generated/`'s build script and `kinsym emit`
 //! produce. A generic struct gets them for every choice of its parameters (they read no field).

@@ -11,20 +11,37 @@ use std::fmt::Write as _;
 use crate::expr::Func;
 use crate::lower::{Instr, Operand, Program};
 
-use super::Kernels;
+use crate::derivation::Derivation;
+use crate::expr::Graph;
+use crate::kinematics::error::Line;
 
-/// A `double` literal: shortest round-trip decimal, always with a `.` or an exponent so that C
-/// reads it as a double; negative values parenthesised; `NAN`/`INFINITY` from `<math.h>`.
-pub(crate) fn literal(value: f64) -> String {
+use super::docs::Docs;
+use super::target::{Float, Lang};
+use super::{rust, EmitError, Kernels};
+
+/// A literal of C type `fl` (the value rounded to it): the shortest decimal that reads back to
+/// the same value, always with a `.` or an exponent so that C reads a floating constant, an `f`
+/// suffix in single precision; negative values parenthesised; `NAN`/`INFINITY` from
+/// `<math.h>`.
+pub(crate) fn literal(value: f64, fl: Float) -> String {
     if value.is_nan() {
         return "NAN".into();
     }
     if value.is_infinite() {
         return if value > 0.0 { "INFINITY".into() } else { "(-INFINITY)".into() };
     }
-    let mut text = format!("{:?}", value.abs());
+    let value = fl.round(value);
+    let mut text = match fl {
+        Float::F64 => format!("{:?}", value.abs()),
+        // Exact: rounded above; `{:?}` of an f32 is its own shortest round-trip decimal.
+        #[allow(clippy::cast_possible_truncation)]
+        Float::F32 => format!("{:?}", value.abs() as f32),
+    };
     if !text.contains(['.', 'e', 'E']) {
         text.push_str(".0");
+    }
+    if fl == Float::F32 {
+        text.push('f');
     }
     if value.is_sign_negative() {
         format!("(-{text})")
@@ -33,32 +50,27 @@ pub(crate) fn literal(value: f64) -> String {
     }
 }
 
-/// The statements of a program's body and the C expression of each output. `inputs` names the
-/// input arrays (`q`, `xdot`); every instruction defines `const double` named after the
-/// program's name for the slot, or `tK`.
-pub(crate) fn body(p: &Program, inputs: &[&str]) -> (String, Vec<String>) {
+/// The `<math.h>` function `name` for `fl` (`sin`, `sinf`).
+fn math(name: &str, fl: Float) -> String {
+    match fl {
+        Float::F64 => name.to_owned(),
+        Float::F32 => format!("{name}f"),
+    }
+}
+
+/// The statements of a program's body and the C expression of each output, in type `fl`.
+/// `inputs` names the input arrays (`q`, `xdot`); every instruction something reads defines a
+/// `const` value named after the program's name for the slot, or `tK` ([`rust::Names`], as
+/// the Rust printer names them).
+pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<String>) {
     let mut names: Vec<String> = Vec::with_capacity(p.instrs.len());
-    let mut used = std::collections::HashSet::new();
-    let mut temp = 0;
-    let mut fresh = |wanted: Option<&String>| -> String {
-        if let Some(w) = wanted {
-            if used.insert(w.clone()) {
-                return w.clone();
-            }
-        }
-        loop {
-            temp += 1;
-            let candidate = format!("t{temp}");
-            if used.insert(candidate.clone()) {
-                return candidate;
-            }
-        }
-    };
+    let mut taken = rust::Names::new(inputs.iter().map(|s| (*s).to_owned()));
     let mut out = String::new();
     let operand = |o: &Operand, names: &[String]| match o {
         Operand::Slot(s) => names[*s as usize].clone(),
-        Operand::Const(c) => literal(*c),
+        Operand::Const(c) => literal(*c, fl),
     };
+    let ty = fl.c_type();
     // Only the values something reads are written (an unused `const` is a warning in C): one
     // reverse pass, since an instruction reads only earlier slots; a `sin` is live with its
     // `cos`'s angle when only the cosine is read.
@@ -99,15 +111,17 @@ pub(crate) fn body(p: &Program, inputs: &[&str]) -> (String, Vec<String>) {
             names.push(String::new());
             continue;
         }
-        let name = fresh(p.names.get(i).and_then(Option::as_ref));
+        let name = taken.fresh(p.names.get(i).and_then(Option::as_ref));
         let value = match instr {
             Instr::Input { array, index } => format!("{}[{index}]", inputs[*array]),
             Instr::SinCos(a) => {
                 let a = operand(a, &names);
                 pending_angle = Some(a.clone());
-                format!("sin({a})")
+                format!("{}({a})", math("sin", fl))
             }
-            Instr::Cos => format!("cos({})", pending_angle.take().unwrap_or_default()),
+            Instr::Cos => {
+                format!("{}({})", math("cos", fl), pending_angle.take().unwrap_or_default())
+            }
             Instr::Add(a, b) => format!("{} + {}", operand(a, &names), operand(b, &names)),
             Instr::Sub(a, b) => format!("{} - {}", operand(a, &names), operand(b, &names)),
             Instr::Mul(a, b) => format!("{} * {}", operand(a, &names), operand(b, &names)),
@@ -115,19 +129,20 @@ pub(crate) fn body(p: &Program, inputs: &[&str]) -> (String, Vec<String>) {
             Instr::Neg(a) => format!("-{}", operand(a, &names)),
             Instr::Func(f, a) => {
                 let a = operand(a, &names);
+                let zero = literal(0.0, fl);
                 match f {
-                    Func::Sin => format!("sin({a})"),
-                    Func::Cos => format!("cos({a})"),
-                    Func::Sqrt => format!("sqrt({a})"),
-                    Func::Exp => format!("exp({a})"),
-                    Func::Ln => format!("log({a})"),
-                    Func::Abs => format!("fabs({a})"),
+                    Func::Sin => format!("{}({a})", math("sin", fl)),
+                    Func::Cos => format!("{}({a})", math("cos", fl)),
+                    Func::Sqrt => format!("{}({a})", math("sqrt", fl)),
+                    Func::Exp => format!("{}({a})", math("exp", fl)),
+                    Func::Ln => format!("{}({a})", math("log", fl)),
+                    Func::Abs => format!("{}({a})", math("fabs", fl)),
                     // sign(0) = 0; comparisons are ints in C: branch-free.
-                    Func::Sign => format!("(double)(({a} > 0.0) - ({a} < 0.0))"),
+                    Func::Sign => format!("({ty})(({a} > {zero}) - ({a} < {zero}))"),
                 }
             }
         };
-        let _ = writeln!(out, "    const double {name} = {value};");
+        let _ = writeln!(out, "    const {ty} {name} = {value};");
         names.push(name);
     }
     let outputs = p.outputs.iter().map(|o| operand(o, &names)).collect();
@@ -138,8 +153,15 @@ pub(crate) fn body(p: &Program, inputs: &[&str]) -> (String, Vec<String>) {
 type Assign<'a> = dyn Fn(usize, &str) -> String + 'a;
 
 /// A kernel over q writing its outputs, in order, through `assign(i, value)` lines.
-fn kernel(doc: &str, signature: &str, p: &Program, inputs: &[&str], assign: &Assign) -> String {
-    let (statements, outputs) = body(p, inputs);
+fn kernel(
+    doc: &str,
+    signature: &str,
+    p: &Program,
+    inputs: &[&str],
+    fl: Float,
+    assign: &Assign,
+) -> String {
+    let (statements, outputs) = body(p, inputs, fl);
     let mut s = String::new();
     s.push_str("/*\n");
     for line in doc.lines() {
@@ -155,28 +177,40 @@ fn kernel(doc: &str, signature: &str, p: &Program, inputs: &[&str], assign: &Ass
     s
 }
 
-/// The solver's kernels as one self-contained C99 header (also valid C++): `PREFIX_qdot`,
-/// `PREFIX_qdot_with_bound`, `PREFIX_qdot_guarded`, `PREFIX_jacobian` (row-major `J[m][n]`),
-/// `PREFIX_extended_jacobian` (`Je[n][n]`), `PREFIX_objective`, `PREFIX_constraint`,
-/// `PREFIX_forward`, and `PREFIX_DOF`, `PREFIX_TASK_DIM`. `summary` opens the header comment.
-pub fn header(k: &Kernels, prefix: &str, summary: &str, forward_shape: &[usize]) -> String {
+/// The solver's kernels as one self-contained C99 header (also valid C++), in type `fl`:
+/// `PREFIX_qdot`, `PREFIX_qdot_with_bound`, `PREFIX_qdot_guarded`, `PREFIX_jacobian` (row-major
+/// `J[m][n]`), `PREFIX_extended_jacobian` (`Je[n][n]`), `PREFIX_objective`,
+/// `PREFIX_constraint`, `PREFIX_forward`, `PREFIX_solve` (q̇ or a status, with the guard's
+/// thresholds), and `PREFIX_DOF`, `PREFIX_TASK_DIM`. `summary` opens the header comment.
+pub fn header(d: &Derivation, k: &Kernels, prefix: &str, fl: Float) -> String {
     let (n, m) = (k.dof, k.task_dim);
+    let (_, forward_shape, _, _) = super::task_value(d.model.task);
+    let summary = format!(
+        "Extended-Jacobian solver {prefix}: {n} joints, task {} (m = {m}), objective {}, redundancy r = {}.",
+        d.model.task.name(),
+        Line(d.objective.source()),
+        n - m
+    );
     let r = n - m;
+    let ty = fl.c_type();
     let upper = prefix.to_uppercase();
     let guard = format!("{upper}_H");
     let mut s = String::new();
     let _ = writeln!(s, "/* @generated by kinsym {}. Do not edit.", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(s, " * {summary}");
-    s.push_str(
-        " * C99 (and C++): static inline functions over caller-owned arrays, no allocation,\n",
+    let _ = writeln!(
+        s,
+        " * C99 (and C++), in {ty}: static inline functions over caller-owned arrays, no\n \
+         * allocation, no global state, no branch in the kernels. sin and cos of one angle are\n \
+         * adjacent, so that gcc and clang at -O2 call sincos{} once for both. */",
+        if fl == Float::F32 { "f" } else { "" }
     );
-    s.push_str(" * no global state, no branch in the kernels. */\n");
     let _ = writeln!(s, "#ifndef {guard}\n#define {guard}\n\n#include <math.h>\n");
     let _ = writeln!(s, "/* The number of joints n. */\n#define {upper}_DOF {n}");
     let _ = writeln!(s, "/* The task dimension m. */\n#define {upper}_TASK_DIM {m}\n");
     let qdot_sig = |extra: &str| {
         format!(
-            "void {prefix}_{extra}(const double q[{n}], const double xdot[{m}], double qdot[{n}], double *det_je"
+            "void {prefix}_{extra}(const {ty} q[{n}], const {ty} xdot[{m}], {ty} qdot[{n}], {ty} *det_je"
         )
     };
     let qd = |i: usize, o: &str| {
@@ -188,127 +222,219 @@ pub fn header(k: &Kernels, prefix: &str, summary: &str, forward_shape: &[usize])
             String::new()
         }
     };
+    let docs = Docs::new(d, k, Lang::C);
     s.push_str(&kernel(
-        "Joint velocity of the extended Jacobian (4.3), qdot = Je^-1 [xdot; 0], and det Je.\n\
-         Branch-free: at a singularity det Je = 0 and qdot is not finite; check the\n\
-         determinant, or use PREFIX_qdot_guarded. xdot is in the task coordinates of\n\
-         PREFIX_jacobian.",
+        &docs.qdot,
         &format!("{})", qdot_sig("qdot")),
         &k.qdot_core(),
         &["q", "xdot"],
+        fl,
         &qd,
     ));
     s.push_str(&kernel(
-        "PREFIX_qdot plus Hadamard's bound prod ||row of Je|| >= |det Je|.",
-        &format!("{}, double *bound)", qdot_sig("qdot_with_bound")),
+        &docs.qdot_with_bound,
+        &format!("{}, {ty} *bound)", qdot_sig("qdot_with_bound")),
         &k.qdot,
         &["q", "xdot"],
+        fl,
         &|i, o| if i == n + 1 { format!("    *bound = {o};\n") } else { qd(i, o) },
     ));
     s.push_str(&kernel(
-        "PREFIX_qdot with the singularity guard of kinsym::solve::singularity: guard[0] =\n\
-         m det JJ^T, guard[1] = tr JJ^T tr adj JJ^T (mu_K^2 = guard[0] / guard[1]), guard[2] =\n\
-         ||Je^-1||_F^2 with unit rows (mu_E = 1 / sqrt(guard[2])). Kinematic singularity when\n\
-         guard[0] < tK^2 guard[1], algorithmic when guard[2] tE^2 > 1 (defaults tK = tE = 1e-8).",
-        &format!("{}, double guard[3])", qdot_sig("qdot_guarded")),
+        &format!(
+            "{}\n\nguard[0] = m det JJ^T, guard[1] = tr JJ^T tr adj JJ^T (mu_K^2 = guard[0] /\n\
+             guard[1]), guard[2] = ||Je^-1||_F^2 with unit rows (mu_E = 1 / sqrt(guard[2])).\n\
+             PREFIX_solve applies the thresholds.",
+            docs.guarded
+        ),
+        &format!("{}, {ty} guard[3])", qdot_sig("qdot_guarded")),
         &k.guarded,
         &["q", "xdot"],
+        fl,
         &|i, o| if i > n { format!("    guard[{}] = {o};\n", i - n - 1) } else { qd(i, o) },
     ));
     s.push_str(&kernel(
-        "The task Jacobian J, row-major: J[i][j] = d(task coordinate i)/d(q[j]).",
-        &format!("void {prefix}_jacobian(const double q[{n}], double J[{m}][{n}])"),
+        &docs.jacobian,
+        &format!("void {prefix}_jacobian(const {ty} q[{n}], {ty} J[{m}][{n}])"),
         &k.jacobian,
         &["q"],
+        fl,
         &|i, o| format!("    J[{}][{}] = {o};\n", i / n, i % n),
     ));
     s.push_str(&kernel(
-        "The extended Jacobian Je = [J; dG/dq] (4.3), row-major.",
-        &format!("void {prefix}_extended_jacobian(const double q[{n}], double Je[{n}][{n}])"),
+        &docs.extended_jacobian,
+        &format!("void {prefix}_extended_jacobian(const {ty} q[{n}], {ty} Je[{n}][{n}])"),
         &k.extended_jacobian,
         &["q"],
+        fl,
         &|i, o| format!("    Je[{}][{}] = {o};\n", i / n, i % n),
     ));
     s.push_str(&kernel(
-        "The objective g(q).",
-        &format!("double {prefix}_objective(const double q[{n}])"),
+        &docs.objective,
+        &format!("{ty} {prefix}_objective(const {ty} q[{n}])"),
         &k.objective,
         &["q"],
+        fl,
         &|_, o| format!("    return {o};\n"),
     ));
     s.push_str(&kernel(
-        "The constraint G(q) (Prop. 4.1; r values), zero along the solver's trajectories.",
-        &format!("void {prefix}_constraint(const double q[{n}], double G[{r}])"),
+        &docs.constraint,
+        &format!("void {prefix}_constraint(const {ty} q[{n}], {ty} G[{r}])"),
         &k.constraint,
         &["q"],
+        fl,
         &|i, o| format!("    G[{i}] = {o};\n"),
     ));
-    let (forward_param, forward_assign): (String, Box<Assign<'static>>) = match forward_shape {
-        [rows, cols] => {
-            let cols = *cols;
-            (
-                format!("double f[{rows}][{cols}]"),
-                Box::new(move |i, o| format!("    f[{}][{}] = {o};\n", i / cols, i % cols)),
-            )
-        }
-        [len] => (format!("double f[{len}]"), Box::new(|i, o| format!("    f[{i}] = {o};\n"))),
-        _ => ("double f[1]".into(), Box::new(|i, o| format!("    f[{i}] = {o};\n"))),
+    let (forward_param, forward_assign): (String, Box<Assign<'static>>) = match forward_shape[..] {
+        [rows, cols] => (
+            format!("{ty} f[{rows}][{cols}]"),
+            Box::new(move |i, o| format!("    f[{}][{}] = {o};\n", i / cols, i % cols)),
+        ),
+        [len] => (format!("{ty} f[{len}]"), Box::new(|i, o| format!("    f[{i}] = {o};\n"))),
+        _ => (format!("{ty} f[1]"), Box::new(|i, o| format!("    f[{i}] = {o};\n"))),
     };
     s.push_str(&kernel(
-        "f(q), the tip's task value (a pose: the homogeneous transform, row-major).",
-        &format!("void {prefix}_forward(const double q[{n}], {forward_param})"),
+        &docs.forward,
+        &format!("void {prefix}_forward(const {ty} q[{n}], {forward_param})"),
         &k.forward,
         &["q"],
+        fl,
         &*forward_assign,
     ));
+    s.push_str(&solve(prefix, n, m, fl));
     let _ = writeln!(s, "#endif /* {guard} */");
     s.replace("PREFIX_", &format!("{prefix}_"))
 }
 
-/// The C header for a derivation (`kinsym emit --lang c`).
+/// `PREFIX_solve`: `PREFIX_qdot_guarded` and the test of `kinsym::solve::singularity::Guard::check`
+/// (products only, NaN fails), with status codes for C.
+fn solve(prefix: &str, n: usize, m: usize, fl: Float) -> String {
+    let ty = fl.c_type();
+    let upper = prefix.to_uppercase();
+    let (tk, te) = fl.default_thresholds();
+    let (tk, te) = (literal(tk, fl), literal(te, fl));
+    let one = literal(1.0, fl);
+    let zero = literal(0.0, fl);
+    format!(
+        "/* What PREFIX_solve found. */
+#define {upper}_OK 0
+/* A threshold outside (0, 1) or a non-finite q or xdot. */
+#define {upper}_INVALID_INPUT 1
+/* mu_K below min_kinematic: J has nearly lost rank (a kinematic singularity). */
+#define {upper}_KINEMATIC_SINGULARITY 2
+/* mu_E below min_extended with J regular: an algorithmic singularity of Je. */
+#define {upper}_ALGORITHMIC_SINGULARITY 3
+/* qdot overflowed. */
+#define {upper}_NON_FINITE_RESULT 4
+/* The default thresholds of mu_K and mu_E for {ty} (kinsym's Solver uses the same). */
+#define {upper}_DEFAULT_MIN_KINEMATIC {tk}
+#define {upper}_DEFAULT_MIN_EXTENDED {te}
+
+/*
+ * The safe form of PREFIX_qdot: writes qdot and returns {upper}_OK, or returns why not
+ * ({upper}_INVALID_INPUT, {upper}_KINEMATIC_SINGULARITY, {upper}_ALGORITHMIC_SINGULARITY,
+ * {upper}_NON_FINITE_RESULT) and leaves qdot unspecified. The same tests as kinsym's Solver:
+ * mu_K >= min_kinematic and mu_E >= min_extended, by products (no root, no division).
+ */
+static inline int PREFIX_solve(const {ty} q[{n}], const {ty} xdot[{m}], {ty} min_kinematic, {ty} min_extended, {ty} qdot[{n}]) {{
+    {ty} det_je;
+    {ty} guard[3];
+    int i;
+    /* Written so that NaN fails: a NaN threshold or input is invalid. */
+    if (!(min_kinematic > {zero} && min_kinematic < {one} && min_extended > {zero} && min_extended < {one})) {{
+        return {upper}_INVALID_INPUT;
+    }}
+    for (i = 0; i < {n}; ++i) {{
+        if (!isfinite(q[i])) {{
+            return {upper}_INVALID_INPUT;
+        }}
+    }}
+    for (i = 0; i < {m}; ++i) {{
+        if (!isfinite(xdot[i])) {{
+            return {upper}_INVALID_INPUT;
+        }}
+    }}
+    PREFIX_qdot_guarded(q, xdot, qdot, &det_je, guard);
+    if (!(guard[0] >= min_kinematic * min_kinematic * guard[1])) {{
+        return {upper}_KINEMATIC_SINGULARITY;
+    }}
+    if (!(guard[2] * (min_extended * min_extended) <= {one})) {{
+        return {upper}_ALGORITHMIC_SINGULARITY;
+    }}
+    for (i = 0; i < {n}; ++i) {{
+        if (!isfinite(qdot[i])) {{
+            return {upper}_NON_FINITE_RESULT;
+        }}
+    }}
+    return {upper}_OK;
+}}
+
+"
+    )
+}
+
+/// The C header for a derivation (`kinsym emit --lang c`), in type `fl`, every name prefixed
+/// with `prefix` (a C identifier).
 pub fn emit_c(
-    graph: &mut crate::expr::Graph,
-    d: &crate::derivation::Derivation,
+    graph: &mut Graph,
+    d: &Derivation,
     prefix: &str,
-) -> Result<String, super::EmitError> {
+    fl: Float,
+) -> Result<String, EmitError> {
+    check_prefix(prefix)?;
+    let k = Kernels::new(graph, d)?;
+    Ok(header(d, &k, prefix, fl))
+}
+
+/// A C identifier (letters, digits, `_`, not starting with a digit), or the error naming it.
+fn check_prefix(prefix: &str) -> Result<(), EmitError> {
     let valid = !prefix.is_empty()
         && prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !prefix.starts_with(|c: char| c.is_ascii_digit());
-    if !valid {
-        return Err(super::EmitError::Name(prefix.to_owned()));
+    if valid {
+        Ok(())
+    } else {
+        Err(EmitError::CName(prefix.to_owned()))
     }
-    let k = Kernels::new(graph, d)?;
-    let (_, shape, _, _) = super::task_value(d.model.task);
-    let summary = format!(
-        "Extended-Jacobian solver {prefix}: {} joints, task {} (m = {}), objective {}.",
-        k.dof,
-        d.model.task.name(),
-        k.task_dim,
-        crate::kinematics::error::Line(d.objective.source())
-    );
-    Ok(header(&k, prefix, &summary, &shape))
+}
+
+/// [`header`] after checking the prefix, for kernels already lowered.
+pub(crate) fn header_checked(
+    d: &Derivation,
+    k: &Kernels,
+    prefix: &str,
+    fl: Float,
+) -> Result<String, EmitError> {
+    check_prefix(prefix)?;
+    Ok(header(d, k, prefix, fl))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::problem::ProblemSpec;
-    use crate::Graph;
 
     #[test]
     fn literals_read_back_and_bind() {
-        assert_eq!(literal(2.0), "2.0");
-        assert_eq!(literal(-0.5), "(-0.5)");
-        assert_eq!(literal(1e-10), "1e-10");
-        assert_eq!(literal(f64::INFINITY), "INFINITY");
+        assert_eq!(literal(2.0, Float::F64), "2.0");
+        assert_eq!(literal(-0.5, Float::F64), "(-0.5)");
+        assert_eq!(literal(1e-10, Float::F64), "1e-10");
+        assert_eq!(literal(f64::INFINITY, Float::F64), "INFINITY");
         let x = 0.1 + 0.2;
-        assert_eq!(literal(x).parse::<f64>().unwrap(), x);
+        assert_eq!(literal(x, Float::F64).parse::<f64>().unwrap(), x);
+        // Single precision: the value rounded to f32, its shortest decimal, an `f` suffix.
+        assert_eq!(literal(0.1, Float::F32), "0.1f");
+        assert_eq!(literal(-2.0, Float::F32), "(-2.0f)");
+        let pi = literal(std::f64::consts::PI, Float::F32);
+        let read: f32 = pi.trim_end_matches('f').parse().unwrap();
+        assert_eq!(read, std::f32::consts::PI, "{pi}");
     }
 
-    /// The header compiles warning-free as C99 and as C++17, and its kernels agree with the
-    /// programs they print (run by `Program::run`, the arithmetic of the Rust kernels) to 1e-13.
+    /// Only values something reads are written (C warns of an unused `const`), and a sine and
+    /// cosine of one angle sit on adjacent lines, for the compiler to fuse into `sincos`. (The
+    /// headers are compiled and run against the Rust kernels in the root package's
+    /// `tests/c_header.rs`.)
     #[test]
-    fn the_planar3r_header_compiles_and_agrees_with_the_programs() {
+    fn bodies_write_live_values_with_adjacent_sin_and_cos() {
         let spec = ProblemSpec {
             robot: "planar3r".into(),
             objective: "sin_sq(2,3)".into(),
@@ -317,92 +443,28 @@ mod tests {
         let mut graph = Graph::new();
         let loaded = spec.derive(&mut graph).unwrap();
         let k = Kernels::new(&mut graph, &loaded.derivation).unwrap();
-        let dir = std::env::temp_dir().join(format!("kinsym-c-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("p3.h"), emit_c(&mut graph, &loaded.derivation, "p3").unwrap())
-            .unwrap();
-        let main = r#"#include <stdio.h>
-#include "p3.h"
-int main(void) {
-    double q[3], x[2], qd[3], det, j[2][3];
-    while (scanf("%lf %lf %lf %lf %lf", &q[0], &q[1], &q[2], &x[0], &x[1]) == 5) {
-        p3_qdot(q, x, qd, &det);
-        p3_jacobian(q, j);
-        printf("%.17g %.17g %.17g %.17g %.17g %.17g\n", qd[0], qd[1], qd[2], det, j[0][0], j[1][2]);
-    }
-    return 0;
-}
-"#;
-        std::fs::write(dir.join("main.c"), main).unwrap();
-        let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-        let built = std::process::Command::new(&cc)
-            .args([
-                "-std=c99",
-                "-Wall",
-                "-Wextra",
-                "-Wpedantic",
-                "-Werror",
-                "-O2",
-                "main.c",
-                "-lm",
-                "-o",
-                "p3",
-            ])
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        assert!(built.status.success(), "{}", String::from_utf8_lossy(&built.stderr));
-        let cxx = std::process::Command::new("c++")
-            .args([
-                "-std=c++17",
-                "-Wall",
-                "-Wextra",
-                "-Werror",
-                "-x",
-                "c++",
-                "-fsyntax-only",
-                "p3.h",
-            ])
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        assert!(cxx.status.success(), "{}", String::from_utf8_lossy(&cxx.stderr));
-        let mut input = String::new();
-        let mut cases = Vec::new();
-        let mut state = 12345u64;
-        for _ in 0..1000 {
-            let v: Vec<f64> = (0..5)
-                .map(|_| {
-                    state =
-                        state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
-                })
-                .collect();
-            let _ = writeln!(input, "{:?} {:?} {:?} {:?} {:?}", v[0], v[1], v[2], v[3], v[4]);
-            cases.push(v);
-        }
-        use std::io::Write as _;
-        let mut child = std::process::Command::new(dir.join("p3"))
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut stdin = child.stdin.take().unwrap();
-        let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
-        let output = child.wait_with_output().unwrap();
-        writer.join().unwrap().unwrap();
-        let text = String::from_utf8(output.stdout).unwrap();
-        let core = k.qdot_core();
-        for (line, v) in text.lines().zip(&cases) {
-            let got: Vec<f64> = line.split(' ').map(|t| t.parse().unwrap()).collect();
-            let mut want = core.run(&[&v[..3], &v[3..]]);
-            let j = k.jacobian.run(&[&v[..3]]);
-            want.extend([j[0], j[5]]);
-            for (a, b) in got.iter().zip(&want) {
-                assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "{line} vs {want:?}");
+        for (fl, program) in [Float::F64, Float::F32].into_iter().zip([&k.objective, &k.jacobian]) {
+            let (text, outputs) = body(program, &["q"], fl);
+            assert_eq!(outputs.len(), program.outputs.len());
+            let lines: Vec<&str> = text.lines().collect();
+            let mut pairs = 0;
+            for (i, line) in lines.iter().enumerate() {
+                let name = line.split_whitespace().nth(2).unwrap();
+                let read = lines[i + 1..].iter().any(|l| l.contains(name))
+                    || outputs.iter().any(|o| o.contains(name));
+                assert!(read, "{line}: never read");
+                // A cosine of the same angle, where one is needed, is on the next line.
+                if let Some(arg) = line.split("= sin").nth(1) {
+                    let cos = format!("cos{arg}");
+                    if let Some(j) = lines.iter().position(|l| l.ends_with(&cos)) {
+                        assert_eq!(j, i + 1, "{line} / {}", lines[j]);
+                        pairs += 1;
+                    }
+                }
             }
+            // J of the planar 3R needs both sin and cos of q1, q1+q2, q1+q2+q3.
+            assert!(program.outputs.len() == 1 || pairs >= 3, "{pairs} sin/cos pairs");
+            assert!(text.contains(&format!("const {} ", fl.c_type())));
         }
-        assert_eq!(text.lines().count(), 1000);
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -28,16 +28,19 @@
 
 pub mod c;
 mod choice;
+mod docs;
 mod kernels;
 mod module;
 mod rust;
 mod spec;
+mod target;
 mod write;
 
 pub use choice::{Accuracy, Candidate, GradientForm, QdotChoice, QdotForm, BOUND_FACTOR};
 pub use kernels::{check_size, cramer_products, Kernels, MAX_CRAMER_PRODUCTS};
-pub use module::{emit_rust, format_tokens, solver_tokens, stats, task_value};
+pub use module::{emit_rust, emit_rust_for, format_tokens, solver_tokens, stats, task_value};
 pub use spec::{derive_spec, parse_spec, robot_file, SolverSpec};
+pub use target::{Float, Lang, Target};
 pub use write::write_solvers;
 
 /// q̇ numerators by Cramer's rule (`matrix`'s), as emission uses them for J_e's task rows:
@@ -69,6 +72,14 @@ pub enum EmitError {
     /// The solver name is not a Rust identifier.
     #[error("solver name '{0}' is not a Rust identifier")]
     Name(String),
+    /// The C prefix is not a C identifier.
+    #[error(
+        "C prefix '{0}' is not a C identifier (letters, digits and _, not starting with a digit)"
+    )]
+    CName(String),
+    /// The options do not go together (`no_std` with C).
+    #[error("{0}")]
+    Options(&'static str),
     /// A spec file is malformed.
     #[error("{file}: {message}")]
     Spec {

@@ -21,6 +21,8 @@ use rustc_hash::FxHashSet;
 use crate::expr::Func;
 use crate::lower::{Instr, Operand, Program};
 
+use super::target::{Float, Target};
+
 /// The tokens of the program's body, and the expressions of its outputs.
 pub(crate) struct Body {
     /// The declarations and assignments of the values.
@@ -35,24 +37,32 @@ fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
-/// An `f64` literal as a list item or initializer (`-2.5`, no parentheses).
-pub(crate) fn float_item(value: f64) -> TokenStream {
-    if value.is_finite() && value.is_sign_negative() {
-        let magnitude = magnitude(value.abs());
-        return quote!(-#magnitude);
-    }
-    float(value)
+/// The Rust type of `fl` as a token (`f64`, `f32`).
+pub(crate) fn float_type(fl: Float) -> TokenStream {
+    let ty = ident(fl.name());
+    quote!(#ty)
 }
 
-/// An `f64` literal; negative values in parentheses so they bind as one operand.
-pub(crate) fn float(value: f64) -> TokenStream {
+/// A literal of type `fl` as a list item or initializer (`-2.5`, no parentheses).
+pub(crate) fn float_item(value: f64, fl: Float) -> TokenStream {
+    if value.is_finite() && value.is_sign_negative() {
+        let magnitude = magnitude(value.abs(), fl);
+        return quote!(-#magnitude);
+    }
+    float(value, fl)
+}
+
+/// A literal of type `fl` (the value rounded to it); negative values in parentheses so they
+/// bind as one operand.
+pub(crate) fn float(value: f64, fl: Float) -> TokenStream {
+    let ty = float_type(fl);
     if value.is_nan() {
-        return quote!(f64::NAN);
+        return quote!(#ty::NAN);
     }
     if value.is_infinite() {
-        return if value > 0.0 { quote!(f64::INFINITY) } else { quote!(f64::NEG_INFINITY) };
+        return if value > 0.0 { quote!(#ty::INFINITY) } else { quote!(#ty::NEG_INFINITY) };
     }
-    let magnitude = magnitude(value.abs());
+    let magnitude = magnitude(value.abs(), fl);
     if value.is_sign_negative() {
         quote!((-#magnitude))
     } else {
@@ -89,21 +99,32 @@ const NAMED: [(f64, &str); 19] = {
 /// Further constants the lint knows, with no stable name in `core` (Euler's γ, the golden ratio).
 const UNNAMED: [f64; 2] = [0.577_215_664_901_532_9, 1.618_033_988_749_895];
 
-/// A non-negative finite `f64` as a token: the named constant where it is one exactly (π/2 of a
-/// joint limit reads `::core::f64::consts::FRAC_PI_2`); the bits where the shortest decimal
-/// would look to clippy like a rounded constant (a link of 3.14 is not π: `f64::from_bits`
-/// keeps it exact and the lint quiet); the shortest decimal otherwise.
-fn magnitude(value: f64) -> TokenStream {
-    if let Some((_, name)) = NAMED.iter().find(|(k, _)| *k == value) {
+/// A non-negative finite value as a token of type `fl`: the named constant where it is one
+/// exactly (π/2 of a joint limit reads `::core::f64::consts::FRAC_PI_2`); the bits where the
+/// shortest decimal would look to clippy like a rounded constant (a link of 3.14 is not π:
+/// `f64::from_bits` keeps it exact and the lint quiet); the shortest decimal otherwise. In
+/// `f32` the value is first rounded to single precision and printed with the digits that type
+/// holds (more would trip clippy's `excessive_precision`).
+fn magnitude(value: f64, fl: Float) -> TokenStream {
+    let value = fl.round(value);
+    let ty = float_type(fl);
+    if let Some((_, name)) = NAMED.iter().find(|(k, _)| fl.round(*k) == value) {
         let name = ident(name);
-        return quote!(::core::f64::consts::#name);
+        return quote!(::core::#ty::consts::#name);
     }
-    let lit = Literal::f64_unsuffixed(value);
+    let (lit, bits) = match fl {
+        Float::F64 => (Literal::f64_unsuffixed(value), Literal::u64_unsuffixed(value.to_bits())),
+        Float::F32 => {
+            // Exact: `value` was rounded to single precision above.
+            #[allow(clippy::cast_possible_truncation)]
+            let single = value as f32;
+            (Literal::f32_unsuffixed(single), Literal::u32_unsuffixed(single.to_bits()))
+        }
+    };
     let text = lit.to_string();
     let constants = NAMED.iter().map(|(k, _)| *k).chain(UNNAMED);
     if constants.into_iter().any(|k| looks_like(&text, k)) {
-        let bits = Literal::u64_unsuffixed(value.to_bits());
-        return quote!(f64::from_bits(#bits));
+        return quote!(#ty::from_bits(#bits));
     }
     quote!(#lit)
 }
@@ -147,6 +168,8 @@ const MAX_GROUPS: usize = 256;
 struct Statements {
     /// Values per declaration.
     group: usize,
+    /// Their type.
+    ty: TokenStream,
     done: TokenStream,
     pending_names: Vec<Ident>,
     pending: TokenStream,
@@ -154,9 +177,10 @@ struct Statements {
 
 impl Statements {
     /// Statements for at most `values` values.
-    fn new(values: usize) -> Statements {
+    fn new(values: usize, fl: Float) -> Statements {
         Statements {
             group: GROUP.max(values.div_ceil(MAX_GROUPS)),
+            ty: float_type(fl),
             done: TokenStream::new(),
             pending_names: Vec::new(),
             pending: TokenStream::new(),
@@ -179,8 +203,9 @@ impl Statements {
         let names = std::mem::take(&mut self.pending_names);
         let len = Literal::usize_unsuffixed(names.len());
         let assignments = std::mem::take(&mut self.pending);
+        let ty = &self.ty;
         self.done.extend(quote! {
-            let [#(#names),*]: [f64; #len];
+            let [#(#names),*]: [#ty; #len];
             #assignments
         });
     }
@@ -200,14 +225,20 @@ fn instr_operands(i: &Instr) -> Vec<Operand> {
 }
 
 /// The names taken in a body, and fresh ones: the program's own name where it is free,
-/// otherwise the next free `t1, t2, …`.
-struct Names {
+/// otherwise the next free `t1, t2, …`. Shared by the Rust and C printers.
+pub(super) struct Names {
     used: FxHashSet<String>,
     temp: usize,
 }
 
 impl Names {
-    fn fresh(&mut self, wanted: Option<&String>) -> String {
+    /// Names with `taken` already in use (the inputs').
+    pub(super) fn new(taken: impl IntoIterator<Item = String>) -> Names {
+        Names { used: taken.into_iter().collect(), temp: 0 }
+    }
+
+    /// The program's name `wanted` if it is free, else the next free temporary.
+    pub(super) fn fresh(&mut self, wanted: Option<&String>) -> String {
         if let Some(w) = wanted {
             if self.used.insert(w.clone()) {
                 return w.clone();
@@ -224,16 +255,27 @@ impl Names {
 }
 
 /// An operand as tokens: the expression of its slot, or the constant.
-fn operand(o: &Operand, names: &[TokenStream]) -> TokenStream {
+fn operand(o: &Operand, names: &[TokenStream], fl: Float) -> TokenStream {
     match o {
         Operand::Slot(s) => names[*s as usize].clone(),
-        Operand::Const(c) => float(*c),
+        Operand::Const(c) => float(*c, fl),
     }
+}
+
+/// The call of a `libm` function for `fl` (`::libm::sin`, `::libm::sinf`).
+fn libm(name: &str, fl: Float) -> TokenStream {
+    let f = ident(&match fl {
+        Float::F64 => name.to_owned(),
+        Float::F32 => format!("{name}f"),
+    });
+    quote!(::libm::#f)
 }
 
 /// The expression computed by an arithmetic or function instruction (not `Input`, `SinCos` or
 /// `Cos`, which name their values themselves), over its operands' tokens.
-fn value(instr: &Instr, names: &[TokenStream]) -> TokenStream {
+fn value(instr: &Instr, names: &[TokenStream], target: Target) -> TokenStream {
+    let fl = target.float;
+    let operand = |o: &Operand, names: &[TokenStream]| operand(o, names, fl);
     match instr {
         Instr::Add(a, b) => {
             let (a, b) = (operand(a, names), operand(b, names));
@@ -255,8 +297,28 @@ fn value(instr: &Instr, names: &[TokenStream]) -> TokenStream {
             let a = operand(a, names);
             quote!(-#a)
         }
+        Instr::Func(f, a) if target.no_std => {
+            // A function argument needs no parentheses of its own (`unused_parens`).
+            let a = strip_parens(operand(a, names));
+            let ty = float_type(fl);
+            let name = match f {
+                Func::Sin => "sin",
+                Func::Cos => "cos",
+                Func::Sqrt => "sqrt",
+                Func::Exp => "exp",
+                Func::Ln => "log",
+                Func::Abs => "fabs",
+                Func::Sign => {
+                    let copysign = libm("copysign", fl);
+                    return quote!((#copysign(1.0, #a) * #ty::from(u8::from((#a) != 0.0))));
+                }
+            };
+            let call = libm(name, fl);
+            quote!(#call(#a))
+        }
         Instr::Func(f, a) => {
             let a = operand(a, names);
+            let ty = float_type(fl);
             match f {
                 Func::Sin => quote!(#a.sin()),
                 Func::Cos => quote!(#a.cos()),
@@ -265,11 +327,11 @@ fn value(instr: &Instr, names: &[TokenStream]) -> TokenStream {
                 Func::Ln => quote!(#a.ln()),
                 Func::Abs => quote!(#a.abs()),
                 // sign(0) = 0, unlike f64::signum; still branch-free.
-                Func::Sign => quote!((#a.signum() * f64::from(u8::from(#a != 0.0)))),
+                Func::Sign => quote!((#a.signum() * #ty::from(u8::from(#a != 0.0)))),
             }
         }
         // Named by `body` itself.
-        Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(f64::NAN),
+        Instr::Input { .. } | Instr::SinCos(_) | Instr::Cos => quote!(::core::f64::NAN),
     }
 }
 
@@ -301,6 +363,7 @@ struct Lowering<'a> {
     depth: Vec<usize>,
     taken: Names,
     statements: Statements,
+    target: Target,
 }
 
 impl Lowering<'_> {
@@ -311,18 +374,31 @@ impl Lowering<'_> {
         let s = self.taken.fresh(p.names[i].as_ref());
         let c = self.taken.fresh(p.names.get(i + 1).and_then(|n| n.as_ref()));
         let (si, ci) = (ident(&s), ident(&c));
-        let arg = operand(arg, &self.names);
+        let (fl, no_std) = (self.target.float, self.target.no_std);
+        let arg = operand(arg, &self.names, fl);
         let (sin_used, cos_used) = (self.uses[i] > 0, self.uses.get(i + 1).is_some_and(|&u| u > 0));
+        let call = |name: &str, method: TokenStream| {
+            if no_std {
+                let f = libm(name, fl);
+                let arg = strip_parens(arg.clone());
+                quote!(#f(#arg))
+            } else {
+                quote!(#arg.#method())
+            }
+        };
         match (sin_used, cos_used) {
             (true, false) => {
-                self.statements.push(std::slice::from_ref(&si), quote!(#si = #arg.sin();))
+                let sin = call("sin", quote!(sin));
+                self.statements.push(std::slice::from_ref(&si), quote!(#si = #sin;))
             }
             (false, true) => {
-                self.statements.push(std::slice::from_ref(&ci), quote!(#ci = #arg.cos();))
+                let cos = call("cos", quote!(cos));
+                self.statements.push(std::slice::from_ref(&ci), quote!(#ci = #cos;))
             }
-            _ => self
-                .statements
-                .push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #arg.sin_cos();)),
+            _ => {
+                let both = call("sincos", quote!(sin_cos));
+                self.statements.push(&[si.clone(), ci.clone()], quote!((#si, #ci) = #both;))
+            }
         }
         self.names.push(quote!(#si));
         // The cosine slot is the next instruction; its name is fixed here.
@@ -335,7 +411,7 @@ impl Lowering<'_> {
     /// nesting depth, so the source stays short without hiding shared values behind repeated
     /// text.
     fn arithmetic(&mut self, i: usize, instr: &Instr) {
-        let value = value(instr, &self.names);
+        let value = value(instr, &self.names, self.target);
         let operand_depth = instr_operands(instr)
             .iter()
             .filter_map(|o| match o {
@@ -358,16 +434,18 @@ impl Lowering<'_> {
     }
 }
 
-/// Lowers the program to statements. `input_names[a]` are the Rust names of input array `a`'s
+/// Lowers the program to statements for `target` (its float type; `libm` calls instead of
+/// `std`'s methods when `no_std`). `input_names[a]` are the Rust names of input array `a`'s
 /// entries (the caller destructures the arrays into them).
-pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
+pub(crate) fn body(program: &Program, input_names: &[Vec<String>], target: Target) -> Body {
     let mut l = Lowering {
         program,
         uses: program.uses(),
         names: Vec::with_capacity(program.instrs.len()),
         depth: Vec::with_capacity(program.instrs.len()),
-        taken: Names { used: input_names.iter().flatten().cloned().collect(), temp: 0 },
-        statements: Statements::new(program.instrs.len()),
+        taken: Names::new(input_names.iter().flatten().cloned()),
+        statements: Statements::new(program.instrs.len(), target.float),
+        target,
     };
     let mut input_used: Vec<Vec<bool>> = input_names.iter().map(|n| vec![false; n.len()]).collect();
     for (i, instr) in program.instrs.iter().enumerate() {
@@ -384,7 +462,8 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>]) -> Body {
             other => l.arithmetic(i, other),
         }
     }
-    let outputs = program.outputs.iter().map(|o| strip_parens(operand(o, &l.names))).collect();
+    let outputs =
+        program.outputs.iter().map(|o| strip_parens(operand(o, &l.names, target.float))).collect();
     let patterns = patterns(input_names, &input_used);
     Body { statements: l.statements.finish(), outputs, patterns }
 }
@@ -397,7 +476,7 @@ mod tests {
     /// name, look-alikes by their bits (still exact); other values stay plain decimals.
     #[test]
     fn literals_pass_approx_constant() {
-        let shown = |v: f64| float(v).to_string().replace(' ', "");
+        let shown = |v: f64| float(v, Float::F64).to_string().replace(' ', "");
         assert_eq!(shown(std::f64::consts::FRAC_PI_2), "::core::f64::consts::FRAC_PI_2");
         assert_eq!(shown(-std::f64::consts::PI), "(-::core::f64::consts::PI)");
         // As text: written as literals here, clippy would reject them in this file too.

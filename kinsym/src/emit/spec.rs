@@ -8,6 +8,7 @@ use crate::expr::Graph;
 use crate::kinematics::Task;
 use crate::problem::ProblemSpec;
 
+use super::target::{Float, Lang, Target};
 use super::EmitError;
 
 /// What to generate: a robot, a task, an objective and the solver's name.
@@ -29,6 +30,52 @@ pub struct SolverSpec {
     /// URDF tip link.
     #[serde(default)]
     pub tip: Option<String>,
+    /// The languages to write (`lang = ["rust", "c"]`): `NAME.rs` and/or `NAME.h` (functions
+    /// prefixed `NAME_`); Rust alone when absent.
+    #[serde(default = "rust_only", deserialize_with = "langs_from_names")]
+    pub lang: Vec<Lang>,
+    /// The float type, `"f64"` (default) or `"f32"`, for every language written.
+    #[serde(default, deserialize_with = "float_from_name")]
+    pub float: Float,
+    /// `no_std = true`: the Rust module uses only `core` and `libm` (see [`Target`]).
+    #[serde(default)]
+    pub no_std: bool,
+}
+
+impl SolverSpec {
+    /// The form of the Rust module this spec asks for.
+    #[must_use]
+    pub fn target(&self) -> Target {
+        Target { float: self.float, no_std: self.no_std }
+    }
+}
+
+fn rust_only() -> Vec<Lang> {
+    vec![Lang::Rust]
+}
+
+fn langs_from_names<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Lang>, D::Error> {
+    let names: Vec<String> = serde::Deserialize::deserialize(d)?;
+    if names.is_empty() {
+        return Err(serde::de::Error::custom("lang is empty; give \"rust\", \"c\" or both"));
+    }
+    let mut langs = Vec::new();
+    for n in names {
+        let lang = Lang::from_name(&n).ok_or_else(|| {
+            serde::de::Error::custom(format!("unknown language '{n}'; known: rust, c"))
+        })?;
+        if !langs.contains(&lang) {
+            langs.push(lang);
+        }
+    }
+    Ok(langs)
+}
+
+fn float_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Float, D::Error> {
+    let name: String = serde::Deserialize::deserialize(d)?;
+    Float::from_name(&name).ok_or_else(|| {
+        serde::de::Error::custom(format!("unknown float type '{name}'; known: f64, f32"))
+    })
 }
 
 fn task_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Task>, D::Error> {
@@ -57,7 +104,12 @@ impl From<&SolverSpec> for ProblemSpec {
 
 /// Reads a solver spec from TOML text (see [`SolverSpec`]); the message has line and column.
 pub fn parse_spec(text: &str) -> Result<SolverSpec, String> {
-    toml::from_str(text).map_err(|e| e.message().to_owned() + &super::location(text, e.span()))
+    let spec: SolverSpec = toml::from_str(text)
+        .map_err(|e| e.message().to_owned() + &super::location(text, e.span()))?;
+    if spec.no_std && !spec.lang.contains(&Lang::Rust) {
+        return Err("no_std = true applies to the Rust module only, and lang has no \"rust\": a C header needs only <math.h> already".into());
+    }
+    Ok(spec)
 }
 
 /// The robot file a spec names (`.toml` or `.urdf`, any case, as [`crate::kinematics::Chain::load`] tells

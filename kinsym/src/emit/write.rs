@@ -5,11 +5,15 @@ use std::path::Path;
 
 use crate::expr::Graph;
 
-use super::{derive_spec, emit_rust, parse_spec, robot_file, EmitError};
+use super::module::module_source;
+use super::target::Lang;
+use super::{c, derive_spec, parse_spec, robot_file, EmitError, Kernels};
 
 /// Reads every `*.toml` solver spec in `spec_dir` and writes `<name>.rs` for each into
-/// `out_dir`, only where the contents changed (so cargo does not rebuild needlessly). Returns
-/// the solver names in file-name order. The build script of `generated/` calls this.
+/// `out_dir` (and `<name>.h`, the C header with functions `<name>_…`, for a spec with
+/// `lang = ["rust", "c"]` or `["c"]`), only where the contents changed (so cargo does not
+/// rebuild needlessly). Returns the solver names in file-name order. The build script of
+/// `generated/` calls this; a `cc` or CMake step can include the headers from `OUT_DIR`.
 ///
 /// For cargo, it prints `cargo:rerun-if-changed=` for every file it reads, as it reads it: the
 /// spec directory (a spec added or removed), each spec, and each robot `.toml` / `.urdf` a spec
@@ -55,11 +59,20 @@ fn write_solvers_tracked(
         }
         let mut graph = Graph::new();
         let d = derive_spec(&mut graph, &spec, spec_dir)?;
-        let (source, _) = emit_rust(&mut graph, &d, &spec.name, &shown)?;
-        let target = out_dir.join(format!("{}.rs", spec.name));
-        let unchanged = std::fs::read_to_string(&target).is_ok_and(|old| old == source);
-        if !unchanged {
-            crate::atomic_write::write_whole(&target, source.as_bytes()).map_err(io(&target))?;
+        let kernels = Kernels::new(&mut graph, &d)?;
+        for lang in &spec.lang {
+            let (source, extension) = match lang {
+                Lang::Rust => {
+                    (module_source(&d, &kernels, &spec.name, &shown, spec.target())?, "rs")
+                }
+                Lang::C => (c::header_checked(&d, &kernels, &spec.name, spec.float)?, "h"),
+            };
+            let target = out_dir.join(format!("{}.{extension}", spec.name));
+            let unchanged = std::fs::read_to_string(&target).is_ok_and(|old| old == source);
+            if !unchanged {
+                crate::atomic_write::write_whole(&target, source.as_bytes())
+                    .map_err(io(&target))?;
+            }
         }
         names.push(spec.name);
     }

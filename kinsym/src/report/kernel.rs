@@ -54,7 +54,7 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
     ([qdot1, qdot2, qdot3], 2.0 * t14)
 }
 /// [`qdot`] plus Hadamard's bound Π‖row of J_e‖ ≥ |det J_e|, the scale that makes the
-/// determinant relative: `det_je / bound` lies in [−1, 1].
+/// determinant relative: det J_e / bound lies in [−1, 1].
 ///
 /// Superseded as a regularity test by [`qdot_guarded`]: the relative determinant is a
 /// product over n rows and falls far below any threshold on long arms whose J_e is well
@@ -102,9 +102,13 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let qdot3 = t17 * ((t20 * t11) - (t19 * t11));
     ([qdot1, qdot2, qdot3], 2.0 * t16, t22 * (((t7 * t7) + (t11 * t11)).sqrt()))
 }
-/// [`qdot`] with det J_e and the singularity measures at q, sharing its work: `(q̇, det J_e, guard)`.
+/// [`qdot`] with det J_e and the singularity measures at q, sharing its work: μ_K, the
+/// kinematic measure of J (0 at a kinematic singularity), and μ_E, that of J_e with unit
+/// rows (0 wherever J_e is singular), scale-free and within a factor √m and √n of the
+/// reciprocal condition numbers (see `kinsym::solve::singularity` for the definitions and
+/// their bounds). Branch-free.
 ///
-/// `guard` holds [`singularity_guard`]`(q)`: `guard.distance()` gives μ_K, the kinematic measure of J, and μ_E, that of J_e with unit rows (see `kinsym::solve::singularity` for the definitions and their bounds against the condition numbers); `guard.check(…)` compares them with thresholds, as [`Solver`] does. Branch-free.
+/// Returns `(q̇, det J_e, guard)`; `guard` holds [`singularity_guard`]`(q)`: `guard.distance()` gives μ_K and μ_E; `guard.check(…)` compares them with thresholds, as [`Solver`] does.
 ///
 /// Cost: 3 sin_cos, 50 add/sub, 88 mul, 2 div, 2 neg, 0 other functions (142 arithmetic ops).
 #[must_use]
@@ -317,11 +321,9 @@ pub fn extended_jacobian(q: &[f64; 3]) -> [[f64; 3]; 3] {
 /// [`singularity_distance`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solver {
-    /// The smallest accepted μ_K (J); default 1e-8
-    /// (`kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC`).
+    /// The smallest accepted μ_K (J); default 1e-8 (`kinsym::solve::singularity::DEFAULT_MIN_KINEMATIC`).
     pub min_kinematic: f64,
-    /// The smallest accepted μ_E (J_e with unit rows); default 1e-8
-    /// (`kinsym::solve::singularity::DEFAULT_MIN_EXTENDED`).
+    /// The smallest accepted μ_E (J_e with unit rows); default 1e-8 (`kinsym::solve::singularity::DEFAULT_MIN_EXTENDED`).
     pub min_extended: f64,
 }
 impl Default for Solver {

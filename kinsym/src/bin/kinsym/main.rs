@@ -84,6 +84,14 @@ enum Command {
         /// The language of the output: a Rust module, or one C99 header (also valid C++).
         #[arg(long, value_enum, default_value = "rust")]
         lang: Lang,
+        /// The floating-point type of the arithmetic (f32: single precision, for FPUs without
+        /// doubles; its accuracy is in the README).
+        #[arg(long, value_enum, default_value = "f64")]
+        float: FloatArg,
+        /// Rust kernels that use only `core` and the `libm` crate (no `Solver`, no `ik`), for
+        /// `#![no_std]` firmware. Rust only: a C header needs no such option.
+        #[arg(long)]
+        no_std: bool,
         /// Print the op counts of the generated functions instead of the source.
         #[arg(long)]
         stats: bool,
@@ -103,6 +111,15 @@ enum Command {
     /// an exact witness when it is not; the brackets at a configuration (--at) and the
     /// predicted first-cycle drift of a small loop (--loop).
     Certify(certify::CertifyArgs),
+}
+
+/// The float types `kinsym emit` writes.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FloatArg {
+    /// Double precision.
+    F64,
+    /// Single precision.
+    F32,
 }
 
 /// The languages `kinsym emit` writes.
@@ -191,7 +208,14 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             writeln!(out, "{summary}")?;
         }
         Command::Simulate(args) => simulate::run(&args, out)?,
-        Command::Emit { problem, name, lang, stats } => {
+        Command::Emit { problem, name, lang, float, no_std, stats } => {
+            if no_std && lang == Lang::C {
+                bail!("emit: --no-std applies to Rust only (a C header needs only <math.h> and allocates nothing); drop --no-std, or use --lang rust");
+            }
+            let float = match float {
+                FloatArg::F64 => kinsym::emit::Float::F64,
+                FloatArg::F32 => kinsym::emit::Float::F32,
+            };
             if problem.param.is_some() {
                 // Code generation bakes the robot into the kernels; --param only binds values
                 // for numeric evaluation (eval, poles, map, simulate).
@@ -202,14 +226,19 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 out.write_all(kinsym::emit::stats(&mut graph, &d)?.as_bytes())?;
             } else if lang == Lang::C {
                 let prefix = name.as_deref().unwrap_or("kinsym");
-                out.write_all(kinsym::emit::c::emit_c(&mut graph, &d, prefix)?.as_bytes())?;
+                let header = kinsym::emit::c::emit_c(&mut graph, &d, prefix, float)?;
+                out.write_all(header.as_bytes())?;
             } else {
                 let source = format!(
-                    "kinsym emit --robot {} --objective {}",
-                    problem.robot, problem.objective
+                    "kinsym emit --robot {} --objective {}{}{}",
+                    problem.robot,
+                    problem.objective,
+                    if float == kinsym::emit::Float::F32 { " --float f32" } else { "" },
+                    if no_std { " --no-std" } else { "" }
                 );
                 let name = name.as_deref().unwrap_or("solver");
-                let (text, _) = kinsym::emit::emit_rust(&mut graph, &d, name, &source)?;
+                let target = kinsym::emit::Target { float, no_std };
+                let (text, _) = kinsym::emit::emit_rust_for(&mut graph, &d, name, &source, target)?;
                 out.write_all(text.as_bytes())?;
             }
         }
