@@ -270,10 +270,40 @@ fn hot_functions_are_branch_free() {
     assert_eq!(v.0, ["if", "indexing", "unwrap/expect"]);
 }
 
+/// Emission is byte-deterministic in every language and form: two emissions from fresh graphs
+/// give the same bytes (the Rust module in f64 and f32, with std and without; the C header in
+/// double and float). `c_header.rs` checks, for every preset, that the header the build script
+/// wrote in another process is the one emitted there.
 #[test]
 fn emission_is_deterministic() {
+    use emit::{Float, Target};
+    let every = |name: &str| -> Vec<String> {
+        let mut g = Graph::new();
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots");
+        let s = spec(name);
+        let d = emit::derive_spec(&mut g, &s, &dir).unwrap();
+        let mut out = Vec::new();
+        for float in Float::ALL {
+            for no_std in [false, true] {
+                let target = Target { float, no_std };
+                out.push(emit::emit_rust_for(&mut g, &d, &s.name, "robots", target).unwrap().0);
+            }
+            out.push(emit::c::emit_c(&mut g, &d, &s.name, float).unwrap());
+        }
+        out
+    };
     for name in ["planar3r_sin_sq", "planar4r_sin_sq"] {
-        assert_eq!(emitted(name), emitted(name), "{name}");
+        let (a, b) = (every(name), every(name));
+        assert_eq!(a.len(), 6);
+        for (i, (a, b)) in a.iter().zip(&b).enumerate() {
+            assert!(a == b, "{name}: form {i} differs between two emissions");
+        }
+        // The forms differ from each other (each option changes the output).
+        for i in 0..a.len() {
+            for j in i + 1..a.len() {
+                assert_ne!(a[i], a[j], "{name}: forms {i} and {j}");
+            }
+        }
     }
 }
 

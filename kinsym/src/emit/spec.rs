@@ -127,3 +127,38 @@ pub fn derive_spec(
 ) -> Result<Derivation, EmitError> {
     Ok(ProblemSpec::from(spec).relative_to(dir).derive(graph)?.derivation)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEAD: &str = "name = \"arm\"\nrobot = \"planar3r\"\nobjective = \"sin_sq(2,3)\"\n";
+
+    /// `lang`, `float` and `no_std` read as documented; a wrong value is an error naming it,
+    /// with its line and column.
+    #[test]
+    fn languages_float_and_no_std_parse_and_bad_values_are_located() {
+        let spec = parse_spec(HEAD).unwrap();
+        assert_eq!(
+            (spec.lang.as_slice(), spec.float, spec.no_std),
+            (&[Lang::Rust][..], Float::F64, false)
+        );
+        let spec = parse_spec(&format!(
+            "{HEAD}lang = [\"rust\", \"c\"]\nfloat = \"f32\"\nno_std = true\n"
+        ))
+        .unwrap();
+        assert_eq!(spec.lang, [Lang::Rust, Lang::C]);
+        assert_eq!(spec.target(), Target { float: Float::F32, no_std: true });
+        let err = parse_spec(&format!("{HEAD}lang = [\"rust\", \"fortran\"]\n")).unwrap_err();
+        assert!(err.contains("unknown language 'fortran'; known: rust, c at line 4"), "{err}");
+        let err = parse_spec(&format!("{HEAD}float = \"f16\"\n")).unwrap_err();
+        assert!(
+            err.contains("unknown float type 'f16'; known: f64, f32 at line 4, column 9"),
+            "{err}"
+        );
+        let err = parse_spec(&format!("{HEAD}lang = []\n")).unwrap_err();
+        assert!(err.contains("lang is empty"), "{err}");
+        let err = parse_spec(&format!("{HEAD}lang = [\"c\"]\nno_std = true\n")).unwrap_err();
+        assert!(err.contains("no_std = true applies to the Rust module only"), "{err}");
+    }
+}

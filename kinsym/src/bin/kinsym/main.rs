@@ -305,7 +305,14 @@ fn main() -> ExitCode {
                 .find(|l| !l.trim().is_empty())
                 .unwrap_or("error: invalid arguments");
             let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("error: {first} (see kinsym --help)");
+            // An invalid value: the values that are valid, which clap lists on a later line.
+            let possible = rendered
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("[possible values: "))
+                .and_then(|l| l.strip_suffix(']'))
+                .map(|values| format!("; possible values: {values}"))
+                .unwrap_or_default();
+            eprintln!("error: {first}{possible} (see kinsym --help)");
             return ExitCode::from(2);
         }
     };
