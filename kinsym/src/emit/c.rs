@@ -202,7 +202,9 @@ pub fn header(d: &Derivation, k: &Kernels, prefix: &str, fl: Float) -> String {
         s,
         " * C99 (and C++), in {ty}: static inline functions over caller-owned arrays, no\n \
          * allocation, no global state, no branch in the kernels. sin and cos of one angle are\n \
-         * adjacent, so that gcc and clang at -O2 call sincos{} once for both. */",
+         * adjacent, so that gcc and clang at -O2 call sincos{} once for both. Compile with\n \
+         * -fno-math-errno to keep sqrt a bare instruction (without, gcc adds a test and a\n \
+         * never-taken call to set errno). */",
         if fl == Float::F32 { "f" } else { "" }
     );
     let _ = writeln!(s, "#ifndef {guard}\n#define {guard}\n\n#include <math.h>\n");
