@@ -132,3 +132,36 @@ fn derive_errors_point_at_the_attribute() {
     let t = trybuild::TestCases::new();
     t.compile_fail("tests/ui/*.rs");
 }
+
+/// Example 4.3 in single precision (issue 18).
+#[derive(Solver)]
+#[kinsym(robot = "planar3r", objective = "sin_sq(2,3)", float = "f32")]
+struct Planar3rSingle;
+
+/// The `float = "f32"` derive is the same program in single precision: its q̇ is within the
+/// single-precision bound of `single_precision.rs` of the f64 derive's, its `Solver` (of type
+/// `kinsym::SolverOf<Planar3rSingle>`, on f64 vectors) has the f32 thresholds (1e-4) and
+/// refuses a nearly straight arm the f64 one accepts.
+#[test]
+fn the_f32_derive_is_the_f64_program_in_single_precision() {
+    use crate::single_precision::{cond, relative_error, F32_BOUND, U32};
+    use kinsym::solve::VelocitySolver as _;
+    let q = [0.3f32, 0.8, -1.1];
+    let x = [0.1f32, 0.2];
+    let (q64, x64) = (q.map(f64::from), x.map(f64::from));
+    let (want, _) = Planar3r::qdot(&q64, &x64);
+    let (got, _) = Planar3rSingle::qdot(&q, &x);
+    let je: Vec<Vec<f64>> = Planar3r::extended_jacobian(&q64).iter().map(|r| r.to_vec()).collect();
+    let e = relative_error(&got.map(f64::from), &want);
+    assert!(e > 0.0 && e <= F32_BOUND * U32 * cond(&je), "{e}");
+    let solver: kinsym::SolverOf<Planar3rSingle> = Planar3rSingle::solver();
+    assert_eq!((solver.min_kinematic, solver.min_extended), (1e-4, 1e-4));
+    let through_trait =
+        solver.qdot(&nalgebra::SVector::from(q64), &nalgebra::SVector::from(x64)).unwrap();
+    assert!(through_trait.iter().zip(&got).all(|(a, b)| *a == f64::from(*b)));
+    // Nearly straight: μ_K ≈ 1e-6, below 1e-4 and above 1e-8.
+    let straight = [0.3, 1e-6, 1e-6];
+    assert!(Planar3r::solver().solve(&straight, &x64).is_ok());
+    let refused = Planar3rSingle::solver().solve(&straight.map(|v| v as f32), &x);
+    assert!(matches!(refused, Err(kinsym::solve::SolveError::Kinematic { .. })), "{refused:?}");
+}
