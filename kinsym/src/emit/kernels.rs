@@ -29,6 +29,9 @@ pub struct Kernels {
     pub forward: Program,
     /// q → J, row by row.
     pub jacobian: Program,
+    /// q → f(q) and J in one program (the outputs of `forward`, then J row by row), sharing
+    /// the sines, cosines and link products: what position-level IK evaluates at every trial.
+    pub forward_jacobian: Program,
     /// q → g.
     pub objective: Program,
     /// q → G (r entries).
@@ -500,7 +503,9 @@ impl Kernels {
         let singularity = lower::lower_with_lets(graph, qs.to_vec(), lets, guard)?;
         let (_, objective) = cheaper_entries(graph, &qs, &[d.g])?;
         let forward_exprs = forward_outputs(graph, d)?;
-        let (_, forward) = cheaper_entries(graph, &qs, &forward_exprs)?;
+        let (forward_entries, forward) = cheaper_entries(graph, &qs, &forward_exprs)?;
+        let both: Vec<ExprId> = forward_entries.iter().chain(&jac_entries).copied().collect();
+        let forward_jacobian = lower::lower(graph, qs.to_vec(), &both)?;
         let (_, mut constraint) = cheaper_entries(graph, &qs, &d.extension.constraint)?;
         let shared_constraint = lower::lower_with_lets(
             graph,
@@ -517,6 +522,7 @@ impl Kernels {
             qdot,
             forward,
             jacobian,
+            forward_jacobian,
             objective,
             constraint,
             extended_jacobian,

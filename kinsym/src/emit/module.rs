@@ -260,15 +260,52 @@ fn ik_items(d: &Derivation, k: &Kernels, docs: &Docs, target: Target) -> TokenSt
         let text = value.to_string().replace("f64", target.float.name());
         text.parse().unwrap_or(value.clone())
     };
-    let forward = function(&docs.forward, "forward", n, &k.forward, forward_type, &shape, target);
+    let forward =
+        function(&docs.forward, "forward", n, &k.forward, forward_type.clone(), &shape, target);
     let limits = d.model.limits.iter().map(|l| {
         let (lo, hi) = l.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
         let (lo, hi) = (rust::float_item(lo, target.float), rust::float_item(hi, target.float));
         quote!((#lo, #hi))
     });
     let (nl, ml) = (int(n), int(m));
+    let fused = {
+        let body = rust::body(&k.forward_jacobian, &[names("q", n)], target);
+        let statements = body.statements;
+        let q_pattern = &body.patterns[0];
+        let size: usize = shape.iter().product();
+        let (f_out, j_out) = body.outputs.split_at(size);
+        let f_value = match shape[..] {
+            [len] => {
+                let items = &f_out[..len];
+                quote!([#(#items),*])
+            }
+            [rows, cols] => {
+                let rows = (0..rows).map(|i| {
+                    let items = &f_out[i * cols..(i + 1) * cols];
+                    quote!([#(#items),*])
+                });
+                quote!([#(#rows),*])
+            }
+            _ => quote!(()),
+        };
+        let j_rows = (0..m).map(|i| {
+            let items = &j_out[i * n..(i + 1) * n];
+            quote!([#(#items),*])
+        });
+        quote! {
+            /// [`forward`] and [`jacobian`] in one program, sharing their sines, cosines and
+            /// link products (position-level IK evaluates both at every trial).
+            #[must_use]
+            pub fn forward_jacobian(q: &[#fl; #nl]) -> (#forward_type, [[#fl; #nl]; #ml]) {
+                let #q_pattern = *q;
+                #statements
+                (#f_value, [#(#j_rows),*])
+            }
+        }
+    };
     let items = quote! {
         #forward
+        #fused
         /// The joint limits (lower, upper) in radians (metres for a prismatic joint); a joint
         /// without limits has (−∞, ∞).
         pub const LIMITS: [(#fl, #fl); #nl] = [#(#limits),*];
@@ -290,6 +327,9 @@ fn ik_items(d: &Derivation, k: &Kernels, docs: &Docs, target: Target) -> TokenSt
             }
             fn jacobian(&self, q: &[f64; #nl]) -> [[f64; #nl]; #ml] {
                 jacobian(q)
+            }
+            fn forward_jacobian(&self, q: &[f64; #nl]) -> (#value, [[f64; #nl]; #ml]) {
+                forward_jacobian(q)
             }
             fn constraint(&self, q: &[f64; #nl], out: &mut [f64]) {
                 for (o, g) in out.iter_mut().zip(constraint(q)) {

@@ -270,7 +270,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// Phase 1 from `q`: Levenberg–Marquardt on the task error, iterates clamped to the limits.
     fn reach(&self, q: &mut [f64; N], counts: &mut Counts, best: &mut Best) -> Reach {
         let kernels = self.kernels;
-        let mut current = kernels.forward(q);
+        // f and J come from one program at every trial (J is needed where a trial is
+        // accepted, which is most of the time).
+        let (mut current, mut j) = kernels.forward_jacobian(q);
         let mut e = K::Task::error(&current, self.target);
         let mut cost = norm_sq(&e);
         if !cost.is_finite() {
@@ -280,22 +282,29 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         let mut reference = cost;
         let mut since = 0;
         let mut run = 0;
+        // Within tolerance, every component of the error in the target's frame is at most
+        // `tolerance`, and the frame change keeps the length of each 3-vector, so ‖e‖² is at
+        // most M·tolerance²: above that (1 % for rounding) the target-frame norms, a rotation
+        // log of their own, need not be computed.
+        let bound = 1.01 * M as f64 * self.options.tolerance * self.options.tolerance;
+        let norms_of = |current: &Value<K, N, M>| K::Task::error_norms(current, self.target);
         loop {
-            let norms = K::Task::error_norms(&current, self.target);
-            if self.within(norms) {
-                best.offer(norms, false);
-                return Reach::Converged;
+            if cost <= bound {
+                let norms = norms_of(&current);
+                if self.within(norms) {
+                    best.offer(norms, false);
+                    return Reach::Converged;
+                }
             }
             if let Some(budget) = self.out_of_budget(counts) {
-                best.offer(norms, false);
+                best.offer(norms_of(&current), false);
                 return Reach::Out(budget);
             }
             counts.iterations += 1;
             run += 1;
-            let j = kernels.jacobian(q);
             let (grad, scale) = gradient(&j, &e);
             if !(scale.is_finite() && scale > 0.0) {
-                best.offer(norms, false);
+                best.offer(norms_of(&current), false);
                 return Reach::Stalled;
             }
             if lambda.is_nan() {
@@ -303,14 +312,15 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             let accepted = self.bounded_step(q, j, &e, lambda).and_then(|step| {
                 let trial = self.clamp(add(q, &step, 1.0));
-                let at = kernels.forward(&trial);
+                let (at, jt) = kernels.forward_jacobian(&trial);
                 let te = K::Task::error(&at, self.target);
                 let tc = norm_sq(&te);
-                (tc < cost && trial.iter().all(|v| v.is_finite())).then_some((trial, at, te, tc))
+                (tc < cost && trial.iter().all(|v| v.is_finite()))
+                    .then_some((trial, at, jt, te, tc))
             });
             match accepted {
-                Some((trial, at, te, tc)) => {
-                    (*q, current, e, cost) = (trial, at, te, tc);
+                Some((trial, at, jt, te, tc)) => {
+                    (*q, current, j, e, cost) = (trial, at, jt, te, tc);
                     lambda = (lambda / 3.0).max(1e-12 * scale);
                     if cost < 0.98 * reference {
                         reference = cost;
@@ -326,7 +336,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             if since >= self.options.stall_iterations || run >= self.options.restart_iterations {
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
-                best.offer(norms, stationary);
+                best.offer(norms_of(&current), stationary);
                 return Reach::Stalled;
             }
         }
@@ -506,12 +516,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         counts: &mut Counts,
     ) -> Option<([f64; N], Option<[f64; M]>)> {
         for _ in 0..CORRECTIONS {
-            let e = K::Task::error(&self.kernels.forward(&q), self.target);
+            let (f, j) = self.kernels.forward_jacobian(&q);
+            let e = K::Task::error(&f, self.target);
             if e.iter().all(|v| v.abs() <= 1e-12) {
                 return Some((q, Some(e)));
             }
             counts.iterations += 1;
-            let step = damped_step(&self.kernels.jacobian(&q), &e, 0.0)?;
+            let step = damped_step(&j, &e, 0.0)?;
             q = add(&q, &step, 1.0);
         }
         q.iter().all(|v| v.is_finite()).then_some((q, None))

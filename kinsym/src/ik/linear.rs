@@ -1,9 +1,6 @@
-//! Small dense solves on the stack, through `solve::linalg`'s elimination on static matrices
-//! (nalgebra's own LU needs type-level dimensions that generic const code cannot name).
-
-use nalgebra::{SMatrix, SVector};
-
-use crate::solve::linalg::lu_solve_in_place;
+//! Small dense solves on the stack, on fixed-size arrays (the loops have constant bounds, so
+//! the compiler drops the bounds checks and unrolls them: on the iiwa's IK these solves took a
+//! fifth of the time through nalgebra's generic indexing).
 
 /// The solution of A x = b and det A, by Gaussian elimination with partial pivoting; `None`
 /// when A is singular to working precision or the solution is not finite.
@@ -11,10 +8,81 @@ pub(super) fn solve_square<const K: usize>(
     a: &[[f64; K]; K],
     b: &[f64; K],
 ) -> Option<([f64; K], f64)> {
-    let mut m = SMatrix::<f64, K, K>::from_fn(|i, j| a[i][j]);
-    let mut x = SVector::<f64, K>::from(*b);
-    let det = lu_solve_in_place(&mut m, &mut x);
-    (det != 0.0 && det.is_finite() && x.iter().all(|v| v.is_finite())).then(|| (x.into(), det))
+    let (mut a, mut x) = (*a, *b);
+    let mut det = 1.0;
+    for k in 0..K {
+        let mut pivot = k;
+        for i in k + 1..K {
+            if a[i][k].abs() > a[pivot][k].abs() {
+                pivot = i;
+            }
+        }
+        if pivot != k {
+            a.swap(k, pivot);
+            x.swap(k, pivot);
+            det = -det;
+        }
+        let p = a[k][k];
+        det *= p;
+        if p == 0.0 || !p.is_finite() {
+            return None;
+        }
+        let inverse = 1.0 / p;
+        let (upper, lower) = a.split_at_mut(k + 1);
+        let pivot_row = &upper[k];
+        for (offset, row) in lower.iter_mut().enumerate() {
+            let l = row[k] * inverse;
+            for c in k + 1..K {
+                row[c] -= l * pivot_row[c];
+            }
+            x[k + 1 + offset] -= l * x[k];
+        }
+    }
+    for k in (0..K).rev() {
+        let mut s = x[k];
+        for c in k + 1..K {
+            s -= a[k][c] * x[c];
+        }
+        x[k] = s / a[k][k];
+    }
+    (det != 0.0 && det.is_finite() && x.iter().all(|v| v.is_finite())).then_some((x, det))
+}
+
+/// The solution of A x = b for a symmetric positive definite A, by Cholesky (A = LLᵀ, half the
+/// work of elimination and no pivoting); `None` when A is not positive definite to working
+/// precision or the solution is not finite.
+fn solve_spd<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]> {
+    let mut l = [[0.0; K]; K];
+    for i in 0..K {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for (x, y) in l[i][..j].iter().zip(&l[j][..j]) {
+                s -= x * y;
+            }
+            if i == j {
+                if s.is_nan() || s <= 0.0 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut y = *b;
+    for i in 0..K {
+        for k in 0..i {
+            y[i] -= l[i][k] * y[k];
+        }
+        y[i] /= l[i][i];
+    }
+    for i in (0..K).rev() {
+        for k in i + 1..K {
+            y[i] -= l[k][i] * y[k];
+        }
+        y[i] /= l[i][i];
+    }
+    y.iter().all(|v| v.is_finite()).then_some(y)
 }
 
 /// JJᵀ (M×M).
@@ -50,7 +118,7 @@ pub(super) fn damped_step<const N: usize, const M: usize>(
     for (i, row) in a.iter_mut().enumerate() {
         row[i] += lambda;
     }
-    let (y, _) = solve_square(&a, e)?;
+    let y = solve_spd(&a, e)?;
     let delta = transpose_times(j, &y);
     delta.iter().all(|v| v.is_finite()).then_some(delta)
 }
@@ -82,6 +150,22 @@ mod tests {
             assert!((u - v).abs() < 1e-14, "{x:?}");
         }
         assert!(solve_square(&[[1.0, 2.0], [2.0, 4.0]], &[1.0, 1.0]).is_none());
+    }
+
+    /// Cholesky agrees with elimination on an SPD matrix, and refuses an indefinite or
+    /// semidefinite one.
+    #[test]
+    fn cholesky_solves_spd_systems_and_refuses_others() {
+        let j = [[1.0, 2.0, 3.0], [0.0, 1.0, -1.0], [2.0, 0.5, 1.0]];
+        let a = gram(&j);
+        let b = [1.0, -2.0, 0.25];
+        let x = solve_spd(&a, &b).unwrap();
+        let (y, _) = solve_square(&a, &b).unwrap();
+        for (u, v) in x.iter().zip(&y) {
+            assert!((u - v).abs() < 1e-12 * v.abs().max(1.0), "{x:?} {y:?}");
+        }
+        assert!(solve_spd(&[[1.0, 2.0], [2.0, 1.0]], &[1.0, 1.0]).is_none());
+        assert!(solve_spd(&[[1.0, 1.0], [1.0, 1.0]], &[1.0, 1.0]).is_none());
     }
 
     #[test]

@@ -63,6 +63,15 @@ pub trait Kernels<const N: usize, const M: usize> {
     /// The task Jacobian J (M×N), in the coordinates of [`TaskSpace::error`].
     fn jacobian(&self, q: &[f64; N]) -> [[f64; N]; M];
 
+    /// f(q) and J(q) together; generated kernels override it with one program that shares
+    /// their sines, cosines and link products.
+    fn forward_jacobian(
+        &self,
+        q: &[f64; N],
+    ) -> (<Self::Task as TaskSpace<M>>::Value, [[f64; N]; M]) {
+        (self.forward(q), self.jacobian(q))
+    }
+
     /// G(q), the N − M components of the constraint, written to `out` (of length N − M).
     fn constraint(&self, q: &[f64; N], out: &mut [f64]);
 

@@ -412,6 +412,23 @@ pub fn forward(q: &[f64; 3]) -> [f64; 2] {
     c123 = (c12 * c3) - (s12 * s3);
     [(c1 + c12) + c123, (s1 + s12) + s123]
 }
+/// [`forward`] and [`jacobian`] in one program, sharing their sines, cosines and
+/// link products (position-level IK evaluates both at every trial).
+#[must_use]
+pub fn forward_jacobian(q: &[f64; 3]) -> ([f64; 2], [[f64; 3]; 2]) {
+    let [q1, q2, q3] = *q;
+    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2]: [f64; 12];
+    (s1, c1) = q1.sin_cos();
+    (s2, c2) = q2.sin_cos();
+    s12 = (s1 * c2) + (c1 * s2);
+    c12 = (c1 * c2) - (s1 * s2);
+    (s3, c3) = q3.sin_cos();
+    s123 = (s12 * c3) + (c12 * s3);
+    c123 = (c12 * c3) - (s12 * s3);
+    t1 = (c1 + c12) + c123;
+    t2 = (s1 + s12) + s123;
+    ([t1, t2], [[-t2, -(s12 + s123), -s123], [t1, c12 + c123, c123]])
+}
 /// The joint limits (lower, upper) in radians (metres for a prismatic joint); a joint
 /// without limits has (−∞, ∞).
 pub const LIMITS: [(f64, f64); 3] = [
@@ -429,6 +446,9 @@ impl ::kinsym::ik::Kernels<3, 2> for IkKernels {
     }
     fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
         jacobian(q)
+    }
+    fn forward_jacobian(&self, q: &[f64; 3]) -> ([f64; 2], [[f64; 3]; 2]) {
+        forward_jacobian(q)
     }
     fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
         for (o, g) in out.iter_mut().zip(constraint(q)) {
