@@ -85,12 +85,14 @@ fn solve_spd<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]
     y.iter().all(|v| v.is_finite()).then_some(y)
 }
 
-/// JJᵀ (M×M).
+/// JJᵀ (M×M): the entries on and below the diagonal, mirrored.
 fn gram<const N: usize, const M: usize>(j: &[[f64; N]; M]) -> [[f64; M]; M] {
     let mut out = [[0.0; M]; M];
-    for (r, row) in out.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = j[r].iter().zip(&j[c]).map(|(a, b)| a * b).sum();
+    for r in 0..M {
+        for c in 0..=r {
+            let v: f64 = j[r].iter().zip(&j[c]).map(|(a, b)| a * b).sum();
+            out[r][c] = v;
+            out[c][r] = v;
         }
     }
     out
