@@ -219,6 +219,9 @@ fn dynamic_ik_is_the_sized_interpreted_solver() {
     assert!(a.sized::<4>().is_none());
 }
 
+/// A generated `forward_jacobian`, its f as a value of type V.
+type Fused<V, const N: usize, const M: usize> = fn(&[f64; N]) -> (V, [[f64; N]; M]);
+
 /// The fused `forward_jacobian` kernel IK evaluates at every trial is `forward` and `jacobian`
 /// (the same expressions in one program, so at most rounding apart), on the arms of the IK
 /// benchmark and a planar one, at 200 random configurations each.
@@ -226,7 +229,7 @@ fn dynamic_ik_is_the_sized_interpreted_solver() {
 fn the_fused_forward_jacobian_is_forward_and_jacobian() {
     fn check<const N: usize, const M: usize, V: Into<Vec<f64>>>(
         name: &str,
-        fused: fn(&[f64; N]) -> (V, [[f64; N]; M]),
+        fused: Fused<V, N, M>,
         forward: fn(&[f64; N]) -> V,
         jacobian: fn(&[f64; N]) -> [[f64; N]; M],
     ) {
