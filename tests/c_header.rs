@@ -10,6 +10,8 @@
 //!   the compiled Rust kernel in the same precision at 1 000 random configurations: to 1e-13
 //!   relative in double precision (both print one program; only libm's sin and cos differ, by
 //!   an ulp);
+//! - `PREFIX_solve` returns the status that matches the Rust `Solver`'s answer (and
+//!   `PREFIX_INVALID_INPUT` for a NaN in q);
 //! - for the double-precision specs, the `float` header's q̇ agrees with the double kernel
 //!   within the single-precision bound of `tests/single_precision.rs` (`F32_BOUND`·u·cond(J_e)).
 
@@ -82,8 +84,10 @@ fn calls(p: &str, ty: &str, s: Shape) -> String {
         for (i = 0; i < {r}; i++) printf("%.17g ", (double)G[i]);
         {p}_forward(qq, f);
         {f_print}
+        printf("%d ", {p}_solve(qq, xx, {upper}_DEFAULT_MIN_KINEMATIC, {upper}_DEFAULT_MIN_EXTENDED, qd));
     }}
-"#
+"#,
+        upper = p.to_uppercase()
     )
 }
 
@@ -202,6 +206,16 @@ macro_rules! rust_row {
         values.push(f64::from(rust::objective(&q)));
         values.extend(rust::constraint(&q).iter().map(|&v| f64::from(v)));
         values.extend(flat(&rust::forward(&q)));
+        // PREFIX_solve's status for what the Rust `Solver` says (the same test, the same
+        // default thresholds).
+        use kinsym::solve::SolveError;
+        values.push(match rust::Solver::default().solve(&q, &x) {
+            Ok(_) => 0.0,
+            Err(SolveError::Kinematic { .. }) => 2.0,
+            Err(SolveError::Algorithmic { .. }) => 3.0,
+            Err(SolveError::NonFiniteResult(_)) => 4.0,
+            Err(_) => 1.0,
+        });
         let je = je.iter().map(|r| r.iter().map(|&v| f64::from(v)).collect()).collect();
         Row { values, je }
     }};
@@ -257,12 +271,20 @@ fn check(name: &str, built: &str, rows: impl Fn(&Vec<f64>) -> Row, s: Shape) {
         ));
     }
     let exe = build(name, &headers, s);
-    let cases = inputs(s.n, s.m);
+    let mut cases = inputs(s.n, s.m);
+    // A NaN in q: PREFIX_solve returns PREFIX_INVALID_INPUT (1), as the Solver errs.
+    cases.push((0..s.n + s.m).map(|i| if i == 0 { f64::NAN } else { 0.5 }).collect());
     let out = run(&exe, &cases);
     assert_eq!(out.len(), cases.len(), "{name}: the harness printed too few lines");
     let per_header = out[0].len() / headers.len();
     let mut worst_single = 0.0f64;
     for (v, printed) in cases.iter().zip(&out) {
+        if v[0].is_nan() {
+            for h in 0..headers.len() {
+                assert_eq!(printed[(h + 1) * per_header - 1], 1.0, "{name}: status at NaN");
+            }
+            continue;
+        }
         let row = rows(v);
         assert_eq!(row.values.len(), per_header, "{name}: values per header");
         let kappa = cond(&row.je);
