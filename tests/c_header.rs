@@ -164,19 +164,9 @@ fn run(exe: &Path, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
 /// [−3, 3]ᵐ, each a single-precision number, so that the double and the float kernels are
 /// evaluated at the same point and their difference is the arithmetic's alone.
 fn inputs(n: usize, m: usize) -> Vec<Vec<f64>> {
-    let mut state = 0x0c99_2026u64;
+    let mut rng = crate::rng::Rng(0x0c99_2026);
     (0..1000)
-        .map(|_| {
-            (0..n + m)
-                .map(|_| {
-                    state ^= state << 13;
-                    state ^= state >> 7;
-                    state ^= state << 17;
-                    let x = ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0;
-                    f64::from(x as f32)
-                })
-                .collect()
-        })
+        .map(|_| (0..n + m).map(|_| f64::from(rng.range(-3.0, 3.0) as f32)).collect())
         .collect()
 }
 

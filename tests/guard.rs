@@ -18,17 +18,8 @@ use kinsym::Graph;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
-/// xorshift64, so that failures reproduce.
-struct Rng(u64);
-
-impl Rng {
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        a + (b - a) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+// xorshift64 (the benches' generator), so that failures reproduce.
+use crate::rng::Rng;
 
 /// The planar nR with unit links and g = Σ sin² of joints 2…n, lowered.
 fn planar_kernels(n: usize) -> Kernels {

@@ -219,74 +219,47 @@ fn dynamic_ik_is_the_sized_interpreted_solver() {
     assert!(a.sized::<4>().is_none());
 }
 
-/// A generated `forward_jacobian`, its f as a value of type V.
-type Fused<V, const N: usize, const M: usize> = fn(&[f64; N]) -> (V, [[f64; N]; M]);
-
 /// The fused `forward_jacobian` kernel IK evaluates at every trial is `forward` and `jacobian`
 /// (the same expressions in one program, so at most rounding apart), on the arms of the IK
 /// benchmark and a planar one, at 200 random configurations each.
 #[test]
 fn the_fused_forward_jacobian_is_forward_and_jacobian() {
-    fn check<const N: usize, const M: usize, V: Into<Vec<f64>>>(
+    fn check<const N: usize, const M: usize>(
         name: &str,
-        fused: Fused<V, N, M>,
-        forward: fn(&[f64; N]) -> V,
+        fused: impl Fn(&[f64; N]) -> (Vec<f64>, [[f64; N]; M]),
+        forward: impl Fn(&[f64; N]) -> Vec<f64>,
         jacobian: fn(&[f64; N]) -> [[f64; N]; M],
     ) {
-        let mut state = 0x1f0e_2026u64;
+        let mut rng = crate::rng::Rng(0x1f0e_2026);
         for _ in 0..200 {
-            let q: [f64; N] = std::array::from_fn(|_| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                ((state >> 11) as f64 / (1u64 << 53) as f64) * 6.0 - 3.0
-            });
+            let q: [f64; N] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
             let (f, j) = fused(&q);
-            let (f, f_alone): (Vec<f64>, Vec<f64>) = (f.into(), forward(&q).into());
-            let j_alone = jacobian(&q);
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * b.abs().max(1.0);
-            assert!(f.iter().zip(&f_alone).all(|(a, b)| close(*a, *b)), "{name} f at {q:?}");
-            for (r, s) in j.iter().zip(&j_alone) {
+            assert!(f.iter().zip(&forward(&q)).all(|(a, b)| close(*a, *b)), "{name} f at {q:?}");
+            for (r, s) in j.iter().zip(&jacobian(&q)) {
                 assert!(r.iter().zip(s).all(|(a, b)| close(*a, *b)), "{name} J at {q:?}");
             }
         }
     }
-    fn flat<const K: usize>(m: [[f64; K]; K]) -> Vec<f64> {
-        m.iter().flatten().copied().collect()
-    }
-    struct Pose([[f64; 4]; 4]);
-    impl From<Pose> for Vec<f64> {
-        fn from(p: Pose) -> Vec<f64> {
-            flat(p.0)
-        }
-    }
+    let flat = |m: [[f64; 4]; 4]| m.iter().flatten().copied().collect::<Vec<f64>>();
     use generated::planar3r_sin_sq as planar;
     use generated::{iiwa14_manipulability2 as iiwa, panda_joint_centering as panda};
+    let pose = |(f, j)| (flat(f), j);
     check(
         "iiwa14",
-        |q| {
-            let (f, j) = iiwa::forward_jacobian(q);
-            (Pose(f), j)
-        },
-        |q| Pose(iiwa::forward(q)),
+        |q| pose(iiwa::forward_jacobian(q)),
+        |q| flat(iiwa::forward(q)),
         iiwa::jacobian,
     );
     check(
         "panda",
-        |q| {
-            let (f, j) = panda::forward_jacobian(q);
-            (Pose(f), j)
-        },
-        |q| Pose(panda::forward(q)),
+        |q| pose(panda::forward_jacobian(q)),
+        |q| flat(panda::forward(q)),
         panda::jacobian,
     );
-    check(
-        "planar3r",
-        |q| {
-            let (f, j) = planar::forward_jacobian(q);
-            (f.to_vec(), j)
-        },
-        |q| planar::forward(q).to_vec(),
-        planar::jacobian,
-    );
+    let planar_fused = |q: &[f64; 3]| {
+        let (f, j) = planar::forward_jacobian(q);
+        (f.to_vec(), j)
+    };
+    check("planar3r", planar_fused, |q| planar::forward(q).to_vec(), planar::jacobian);
 }

@@ -41,17 +41,8 @@ pub fn relative_error(a: &[f64], b: &[f64]) -> f64 {
     diff / scale
 }
 
-/// xorshift64, so that failures reproduce.
-struct Rng(u64);
-
-impl Rng {
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        a + (b - a) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+// xorshift64 (the benches' generator), so that failures reproduce.
+use crate::rng::Rng;
 
 /// A value rounded to single precision and back.
 fn single(x: f64) -> f64 {

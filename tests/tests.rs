@@ -11,6 +11,9 @@ mod guard;
 mod ik;
 mod poles;
 mod properties;
+/// The benches' deterministic generator, shared by the tests that sample configurations.
+#[path = "../benches/rng.rs"]
+mod rng;
 mod robustness;
 mod single_precision;
 mod symbolic;

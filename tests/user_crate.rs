@@ -19,6 +19,13 @@ fn workspace() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The `[package]` table of a scratch crate.
+fn package(name: &str) -> String {
+    format!(
+        "[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n"
+    )
+}
+
 /// The manifest of every scratch crate: the same dependencies everywhere, so that the shared
 /// target directory holds one build of kinsym. The build-dependency takes kinsym's default
 /// features, as a user's build script would.
@@ -26,12 +33,7 @@ fn manifest(name: &str) -> String {
     let kinsym = workspace().join("kinsym");
     let derive = workspace().join("kinsym-derive");
     format!(
-        r#"[package]
-name = "{name}"
-version = "0.0.0"
-edition = "2021"
-publish = false
-
+        r#"{package}
 [dependencies]
 kinsym = {{ path = {kinsym:?}, default-features = false }}
 kinsym-derive = {{ path = {derive:?} }}
@@ -41,7 +43,8 @@ kinsym = {{ path = {kinsym:?} }}
 
 # Its own workspace: none of this workspace's profiles or lints apply.
 [workspace]
-"#
+"#,
+        package = package(name)
     )
 }
 
@@ -51,12 +54,7 @@ kinsym = {{ path = {kinsym:?} }}
 fn no_std_manifest(name: &str) -> String {
     let derive = workspace().join("kinsym-derive");
     format!(
-        r#"[package]
-name = "{name}"
-version = "0.0.0"
-edition = "2021"
-publish = false
-
+        r#"{package}
 [lib]
 crate-type = ["staticlib", "rlib"]
 
@@ -71,7 +69,8 @@ panic = "abort"
 panic = "abort"
 
 [workspace]
-"#
+"#,
+        package = package(name)
     )
 }
 

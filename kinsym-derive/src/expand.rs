@@ -95,14 +95,10 @@ pub fn derive(input: &DeriveInput) -> syn::Result<TokenStream> {
          `jacobian(q)[i]` gives entry i of {}.",
         task.coordinates()
     );
-    let (value, _, _, words) = kinsym::emit::task_value(task);
+    let (_, _, _, words) = kinsym::emit::task_value(task);
     let forward_doc = format!("Forward kinematics f(q): {words}.");
     let fl = quote::format_ident!("{}", float.name());
-    let value: TokenStream = if float == kinsym::emit::Float::F64 {
-        value
-    } else {
-        value.to_string().replace("f64", float.name()).parse().unwrap_or(value)
-    };
+    let value = kinsym::emit::task_type(task, float);
     let std_form = !target.no_std;
     // What needs kinsym's runtime: the `Derived` impl, the `Solver`, and (in f64) `ik`.
     let derived = if std_form {

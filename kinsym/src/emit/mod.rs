@@ -38,7 +38,9 @@ mod write;
 
 pub use choice::{Accuracy, Candidate, GradientForm, QdotChoice, QdotForm, BOUND_FACTOR};
 pub use kernels::{check_size, cramer_products, Kernels, MAX_CRAMER_PRODUCTS};
-pub use module::{emit_rust, emit_rust_for, format_tokens, solver_tokens, stats, task_value};
+pub use module::{
+    emit_rust, emit_rust_for, format_tokens, solver_tokens, stats, task_type, task_value,
+};
 pub use spec::{derive_spec, parse_spec, robot_file, SolverSpec};
 pub use target::{Float, Lang, Target};
 pub use write::write_solvers;

@@ -112,6 +112,23 @@ fn names(prefix: &str, k: usize) -> Vec<String> {
     (1..=k).map(|i| format!("{prefix}{i}")).collect()
 }
 
+/// Output expressions as a value of `shape`: a scalar (`[]`), an array, or an array of rows
+/// (row-major).
+fn shaped(outputs: &[TokenStream], shape: &[usize]) -> TokenStream {
+    match *shape {
+        [] => outputs[0].clone(),
+        [len] => {
+            let items = &outputs[..len];
+            quote!([#(#items),*])
+        }
+        [rows, cols] => {
+            let rows = (0..rows).map(|i| shaped(&outputs[i * cols..(i + 1) * cols], &[cols]));
+            quote!([#(#rows),*])
+        }
+        _ => quote!(()),
+    }
+}
+
 /// A function `fn name(q: &[F; n]) -> T` whose body is a program over q.
 fn function(
     doc: &str,
@@ -126,23 +143,7 @@ fn function(
     let body = rust::body(p, &[q_names], target);
     let statements = body.statements;
     let q_pattern = &body.patterns[0];
-    let value = match shape {
-        [] => body.outputs[0].clone(),
-        [len] => {
-            let items = &body.outputs[..*len];
-            quote!([#(#items),*])
-        }
-        [rows, cols] => {
-            let rows: Vec<TokenStream> = (0..*rows)
-                .map(|i| {
-                    let items = &body.outputs[i * cols..(i + 1) * cols];
-                    quote!([#(#items),*])
-                })
-                .collect();
-            quote!([#(#rows),*])
-        }
-        _ => quote!(()),
-    };
+    let value = shaped(&body.outputs, shape);
     let fn_name = format_ident!("{}", name);
     let doc = doc_lines(doc);
     let n = int(n);
@@ -215,36 +216,47 @@ fn module_tokens(
 pub fn task_value(task: Task) -> (TokenStream, Vec<usize>, TokenStream, &'static str) {
     match task {
         Task::Pose => (
-            quote!([[f64; 4]; 4]),
+            task_type(task, Float::F64),
             vec![4, 4],
             quote!(::kinsym::ik::Pose),
             "the tip pose as a homogeneous transform, row-major: `m[i][j]` is row i, column j; \
              the rotation in `m[0..3][0..3]`, the translation in `m[0][3]`, `m[1][3]`, `m[2][3]`",
         ),
         Task::Orientation => (
-            quote!([[f64; 3]; 3]),
+            task_type(task, Float::F64),
             vec![3, 3],
             quote!(::kinsym::ik::Orientation),
             "the tip rotation matrix in base coordinates, row-major",
         ),
         Task::Position => (
-            quote!([f64; 3]),
+            task_type(task, Float::F64),
             vec![3],
             quote!(::kinsym::ik::Position),
             "the tip position (x, y, z) in base coordinates",
         ),
         Task::PlanarPosition => (
-            quote!([f64; 2]),
+            task_type(task, Float::F64),
             vec![2],
             quote!(::kinsym::ik::PlanarPosition),
             "the tip position (x, y) in the base plane",
         ),
         Task::PlanarPose => (
-            quote!([f64; 3]),
+            task_type(task, Float::F64),
             vec![3],
             quote!(::kinsym::ik::PlanarPose),
             "the tip position (x, y) in the base plane and its angle φ about z",
         ),
+    }
+}
+
+/// [`task_value`]'s type in the float type `fl` (`[[f32; 4]; 4]` for an f32 pose).
+pub fn task_type(task: Task, fl: Float) -> TokenStream {
+    let ty = float_type(fl);
+    match task {
+        Task::Pose => quote!([[#ty; 4]; 4]),
+        Task::Orientation => quote!([[#ty; 3]; 3]),
+        Task::Position | Task::PlanarPose => quote!([#ty; 3]),
+        Task::PlanarPosition => quote!([#ty; 2]),
     }
 }
 
@@ -254,12 +266,7 @@ fn ik_items(d: &Derivation, k: &Kernels, docs: &Docs, target: Target) -> TokenSt
     let (n, m) = (k.dof, k.task_dim);
     let (value, shape, marker, _) = task_value(d.model.task);
     let fl = float_type(target.float);
-    let forward_type = if target.float == Float::F64 {
-        value.clone()
-    } else {
-        let text = value.to_string().replace("f64", target.float.name());
-        text.parse().unwrap_or(value.clone())
-    };
+    let forward_type = task_type(d.model.task, target.float);
     let forward =
         function(&docs.forward, "forward", n, &k.forward, forward_type.clone(), &shape, target);
     let limits = d.model.limits.iter().map(|l| {
@@ -274,24 +281,8 @@ fn ik_items(d: &Derivation, k: &Kernels, docs: &Docs, target: Target) -> TokenSt
         let q_pattern = &body.patterns[0];
         let size: usize = shape.iter().product();
         let (f_out, j_out) = body.outputs.split_at(size);
-        let f_value = match shape[..] {
-            [len] => {
-                let items = &f_out[..len];
-                quote!([#(#items),*])
-            }
-            [rows, cols] => {
-                let rows = (0..rows).map(|i| {
-                    let items = &f_out[i * cols..(i + 1) * cols];
-                    quote!([#(#items),*])
-                });
-                quote!([#(#rows),*])
-            }
-            _ => quote!(()),
-        };
-        let j_rows = (0..m).map(|i| {
-            let items = &j_out[i * n..(i + 1) * n];
-            quote!([#(#items),*])
-        });
+        let f_value = shaped(f_out, &shape);
+        let j_value = shaped(j_out, &[m, n]);
         quote! {
             /// [`forward`] and [`jacobian`] in one program, sharing their sines, cosines and
             /// link products (position-level IK evaluates both at every trial).
@@ -299,7 +290,7 @@ fn ik_items(d: &Derivation, k: &Kernels, docs: &Docs, target: Target) -> TokenSt
             pub fn forward_jacobian(q: &[#fl; #nl]) -> (#forward_type, [[#fl; #nl]; #ml]) {
                 let #q_pattern = *q;
                 #statements
-                (#f_value, [#(#j_rows),*])
+                (#f_value, #j_value)
             }
         }
     };
