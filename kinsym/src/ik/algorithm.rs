@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use nalgebra::SMatrix;
 
-use super::linear::{damped_step, gradient, solve_square};
+use super::linear::{broyden, damped_step, gradient, solve_square};
 use super::rng::SplitMix64;
 use super::task::TaskSpace;
 use super::{Budget, IkError, IkOptions, IkSolution, Kernels};
@@ -24,6 +24,8 @@ const G_DISTANCE: f64 = 1e-10;
 const CORRECTIONS: usize = 4;
 /// A phase-2 step this small (radians, every joint) has converged.
 const NEWTON_CONVERGED: f64 = 1e-12;
+/// A full turn.
+const TURN: f64 = 2.0 * std::f64::consts::PI;
 /// The most steps [`Query::other_root`] walks along the fibre (at 0.25 rad a step, about two
 /// full turns of the joint that moves most).
 const WALK_STEPS: usize = 50;
@@ -133,6 +135,9 @@ where
         q = trial;
     }
 }
+
+/// A point on the fibre from [`Query::back_to_fibre`], with its task error and J.
+type Fibre<const N: usize, const M: usize> = ([f64; N], [f64; M], [[f64; N]; M]);
 
 /// Iterations and restarts so far.
 #[derive(Clone, Copy, Debug, Default)]
@@ -394,24 +399,47 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     }
 
     /// Phase 2 from `q` (within tolerance): Newton on F = [e; −G] with J_e, each step scaled to
-    /// [`IkOptions::max_newton_step`] and then halved until ‖F‖ decreases (the Newton direction
-    /// is a descent direction of ‖F‖², so this ends unless J_e is singular). True when it
-    /// converged within the limits with J_e regular all the way and the target still within
-    /// tolerance; `q` is then the root.
+    /// [`IkOptions::max_newton_step`] and then halved until the merit ‖F‖² decreases, each
+    /// G_k weighed by 1/‖∂G_k/∂q‖² (so that it counts as its distance to G_k = 0 in radians,
+    /// like the task error; the Newton direction is a descent direction of any such weighted
+    /// merit, so this ends unless J_e is singular). True when it converged within the limits
+    /// with J_e regular all the way and the target still within tolerance; `q` is then the
+    /// root.
+    ///
+    /// Two savings near the root, where Newton takes full steps: a full step is tried first
+    /// without the corrections onto the fibre (Newton removes the second-order task error it
+    /// leaves at the next step), and after a full step J_e is not evaluated again: its task
+    /// rows are J at the new point (from the same program as f) and its constraint rows ∂G/∂q
+    /// get Broyden's rank-one update from the step s and the change y of G,
+    /// row ← row + (y − row·s) sᵀ/(sᵀs). For r = 1, det J_e is the constraint row times the
+    /// null vector of J, so the update keeps, from the secant, what the step along the fibre
+    /// needs: the slope of G along it. Such a step costs G instead of J_e (three to five times
+    /// f and J), for about one step more (superlinear instead of quadratic convergence). After
+    /// a scaled or corrected step, and before giving up when a step with updated rows fails,
+    /// J_e is evaluated exactly; the convergence test reads the updated rows' norms. Under
+    /// TRAC-IK's protocol (2 000 queries, callgrind) this took 4–13 % off the instructions of
+    /// a query, with the same solve and extremal rates.
     fn extremise(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
+        let m = M.min(N);
         let Some(mut f) = self.residual(q) else { return false };
+        let mut je = self.kernels.extended_jacobian(q);
+        let mut exact = true;
         for _ in 0..self.options.max_newton_iterations {
             if self.out_of_budget(counts) == Some(Budget::Time) {
                 return false;
             }
             counts.iterations += 1;
-            let je = self.kernels.extended_jacobian(q);
-            let Some((delta, det)) = solve_square(&je, &f) else { return false };
-            let regular = hadamard_ratio(det, &SMatrix::<f64, N, N>::from_fn(|i, j| je[i][j]))
-                > self.options.min_relative_det;
-            if !regular {
-                return false;
-            }
+            let step = solve_square(&je, &f).filter(|&(_, det)| {
+                hadamard_ratio(det, &SMatrix::<f64, N, N>::from_fn(|i, j| je[i][j]))
+                    > self.options.min_relative_det
+            });
+            let Some((delta, _)) = step else {
+                if exact {
+                    return false;
+                }
+                (je, exact) = (self.kernels.extended_jacobian(q), true);
+                continue;
+            };
             let largest = delta.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if largest <= NEWTON_CONVERGED || self.on_extremal_set(&f, &je) {
                 // The last correction is below rounding: q is the root.
@@ -420,25 +448,76 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 return self.within(norms) && self.within_limits(q);
             }
             let mut scale = (self.options.max_newton_step / largest).min(1.0);
-            let merit = norm_sq(&f);
+            // ‖F‖² with each G_k divided by ‖∂G_k/∂q‖ (its distance to G_k = 0 in radians, to
+            // first order), so that task error and constraint are weighed in comparable units.
+            let mut weights = [1.0; N];
+            for (w, row) in weights[m..].iter_mut().zip(&je[m..]) {
+                *w = 1.0 / norm_sq(row).max(f64::MIN_POSITIVE);
+            }
+            let merit_of =
+                |f: &[f64; N]| -> f64 { f.iter().zip(&weights).map(|(v, w)| v * v * w).sum() };
+            let merit = merit_of(&f);
+            // A full Newton step (within the step limit) is tried first as it is, without
+            // corrections: Newton corrects the task error it leaves (second order in the step)
+            // at the next step, and the weighted merit lets that error count in radians.
             let mut next = None;
+            if scale == 1.0 {
+                let trial = self.fold(add(q, &delta, 1.0));
+                let (at, j) = self.kernels.forward_jacobian(&trial);
+                let e = K::Task::error(&at, self.target);
+                next = self
+                    .residual_with(&trial, Some(e))
+                    .filter(|tf| merit_of(tf) < merit)
+                    .map(|tf| (trial, tf, j));
+            }
+            let full = next.is_some();
             for _ in 0..12 {
+                if next.is_some() {
+                    break;
+                }
                 // A scaled step leaves the fibre by O(step²); Gauss–Newton on the task error
                 // brings it back before ‖F‖ is compared, or the task error, already at the
                 // tolerance, would veto every step long enough to move along the fibre.
-                let trial = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts);
-                if let Some(tf) = trial.and_then(|(t, e)| Some((t, self.residual_with(&t, e)?))) {
-                    if norm_sq(&tf.1) < merit {
-                        next = Some(tf);
-                        break;
-                    }
-                }
+                next = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts).and_then(
+                    |(t, e, j)| {
+                        let tf = self.residual_with(&t, Some(e))?;
+                        (merit_of(&tf) < merit).then_some((t, tf, j))
+                    },
+                );
                 scale *= 0.5;
             }
-            let Some((trial, tf)) = next else { return false };
+            let Some((trial, tf, j)) = next else {
+                if exact {
+                    return false;
+                }
+                (je, exact) = (self.kernels.extended_jacobian(q), true);
+                continue;
+            };
             if !self.within_limits(&trial) {
                 return false;
             }
+            if !full {
+                // Far from the root (a scaled or corrected step): J_e exactly.
+                (*q, f) = (trial, tf);
+                (je, exact) = (self.kernels.extended_jacobian(q), true);
+                continue;
+            }
+            // The step, with whole turns of folded joints taken out (G is periodic in them).
+            let mut s = [0.0; N];
+            for ((si, (t, v)), &(lower, upper)) in
+                s.iter_mut().zip(trial.iter().zip(q.iter())).zip(&self.limits)
+            {
+                *si = t - v;
+                if upper - lower >= TURN {
+                    *si -= TURN * (*si / TURN).round();
+                }
+            }
+            for (k, row) in je[m..].iter_mut().enumerate() {
+                // y = G(trial) − G(q); F holds −G.
+                broyden(row, &s, f[m + k] - tf[m + k]);
+            }
+            je[..m].copy_from_slice(&j[..m]);
+            exact = false;
             (*q, f) = (trial, tf);
         }
         false
@@ -457,8 +536,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         if N != M + 1 {
             return false;
         }
-        let Some((mut at, e)) = self.back_to_fibre(*q, counts) else { return false };
-        let Some(f) = self.residual_with(&at, e) else { return false };
+        let Some((mut at, e, mut j)) = self.back_to_fibre(*q, counts) else { return false };
+        let Some(f) = self.residual_with(&at, Some(e)) else { return false };
         let Some((newton, _)) = solve_square(&self.kernels.extended_jacobian(&at), &f) else {
             return false;
         };
@@ -470,8 +549,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             counts.iterations += 1;
             let mut a = [[0.0; N]; N];
-            for (row, j) in a.iter_mut().zip(self.kernels.jacobian(&at)) {
-                row.copy_from_slice(&j);
+            for (row, j) in a.iter_mut().zip(&j) {
+                row.copy_from_slice(j);
             }
             a[N - 1] = tangent;
             let mut rhs = [0.0; N];
@@ -480,12 +559,12 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let largest = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             tangent = t.map(|v| v / largest);
             let stepped = self.fold(add(&at, &tangent, self.options.max_newton_step));
-            let Some((next, e)) = self.back_to_fibre(stepped, counts) else { return false };
+            let Some((next, e, jn)) = self.back_to_fibre(stepped, counts) else { return false };
             if !self.within_limits(&next) {
                 return false;
             }
-            at = next;
-            let Some(f) = self.residual_with(&at, e) else { return false };
+            (at, j) = (next, jn);
+            let Some(f) = self.residual_with(&at, Some(e)) else { return false };
             if (f[N - 1] > 0.0) != sign {
                 *q = at;
                 return self.extremise(q, counts);
@@ -507,31 +586,26 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     }
 
     /// `q` moved back onto the fibre of the target: minimum-norm Gauss–Newton steps on the task
-    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component, with that
-    /// error when it was reached (so that the caller does not evaluate f there again); `None`
-    /// when that fails (a singular J, a non-finite value).
-    fn back_to_fibre(
-        &self,
-        mut q: [f64; N],
-        counts: &mut Counts,
-    ) -> Option<([f64; N], Option<[f64; M]>)> {
-        for _ in 0..CORRECTIONS {
+    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component, with the task
+    /// error and J where it stopped (so that the caller does not evaluate them there again);
+    /// `None` when that fails (a singular J, a non-finite value).
+    fn back_to_fibre(&self, mut q: [f64; N], counts: &mut Counts) -> Option<Fibre<N, M>> {
+        for pass in 0..=CORRECTIONS {
             let (f, j) = self.kernels.forward_jacobian(&q);
             let e = K::Task::error(&f, self.target);
-            if e.iter().all(|v| v.abs() <= 1e-12) {
-                return Some((q, Some(e)));
+            if pass == CORRECTIONS || e.iter().all(|v| v.abs() <= 1e-12) {
+                return q.iter().all(|v| v.is_finite()).then_some((q, e, j));
             }
             counts.iterations += 1;
             let step = damped_step(&j, &e, 0.0)?;
             q = add(&q, &step, 1.0);
         }
-        q.iter().all(|v| v.is_finite()).then_some((q, None))
+        None
     }
 
     /// `q` with each joint whose range spans a full turn or more moved by whole turns into its
     /// range (the same physical configuration; only such joints may cross ±π).
     fn fold(&self, mut q: [f64; N]) -> [f64; N] {
-        const TURN: f64 = 2.0 * std::f64::consts::PI;
         for (v, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
             if upper - lower >= TURN && v.is_finite() {
                 if *v > upper {

@@ -135,6 +135,20 @@ pub(super) fn gradient<const N: usize, const M: usize>(
     (transpose_times(j, e), scale)
 }
 
+/// Broyden's rank-one update of a row of a Jacobian from a step s and the change y of the
+/// function along it: row ← row + (y − row·s) sᵀ/(sᵀs), the least change (in the Euclidean
+/// norm) that makes row·s = y. Leaves `row` as it is for s = 0.
+pub(super) fn broyden<const N: usize>(row: &mut [f64; N], s: &[f64; N], y: f64) {
+    let ss: f64 = s.iter().map(|v| v * v).sum();
+    if ss > 0.0 {
+        let predicted: f64 = row.iter().zip(s).map(|(a, b)| a * b).sum();
+        let c = (y - predicted) / ss;
+        for (a, b) in row.iter_mut().zip(s) {
+            *a += c * b;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +182,27 @@ mod tests {
         }
         assert!(solve_spd(&[[1.0, 2.0], [2.0, 1.0]], &[1.0, 1.0]).is_none());
         assert!(solve_spd(&[[1.0, 1.0], [1.0, 1.0]], &[1.0, 1.0]).is_none());
+    }
+
+    /// The updated row satisfies the secant condition row·s = y and is unchanged on every
+    /// direction orthogonal to s.
+    #[test]
+    fn broydens_update_meets_the_secant_condition_and_changes_nothing_else() {
+        let before = [0.5, -1.0, 2.0, 0.25];
+        let s = [0.1, 0.3, -0.2, 0.05];
+        let y = 0.7;
+        let mut row = before;
+        broyden(&mut row, &s, y);
+        let dot = |a: &[f64; 4], b: &[f64; 4]| -> f64 { a.iter().zip(b).map(|(u, v)| u * v).sum() };
+        assert!((dot(&row, &s) - y).abs() < 1e-15, "{row:?}");
+        // u ⊥ s: (row − before)·u = 0.
+        let u = [0.3, -0.1, 0.0, 0.0];
+        assert!(dot(&u, &s).abs() < 1e-15);
+        let change: [f64; 4] = std::array::from_fn(|i| row[i] - before[i]);
+        assert!(dot(&change, &u).abs() < 1e-15, "{change:?}");
+        let mut unchanged = before;
+        broyden(&mut unchanged, &[0.0; 4], 3.0);
+        assert_eq!(unchanged, before);
     }
 
     #[test]
