@@ -30,20 +30,22 @@ pub(super) fn solve_square<const K: usize>(
         let inverse = 1.0 / p;
         let (upper, lower) = a.split_at_mut(k + 1);
         let pivot_row = &upper[k];
-        for (offset, row) in lower.iter_mut().enumerate() {
+        let xk = x[k];
+        for (row, xi) in lower.iter_mut().zip(&mut x[k + 1..]) {
             let l = row[k] * inverse;
-            for c in k + 1..K {
-                row[c] -= l * pivot_row[c];
+            for (r, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                *r -= l * p;
             }
-            x[k + 1 + offset] -= l * x[k];
+            *xi -= l * xk;
         }
     }
     for k in (0..K).rev() {
-        let mut s = x[k];
-        for c in k + 1..K {
-            s -= a[k][c] * x[c];
+        let (head, tail) = x.split_at_mut(k + 1);
+        let mut s = head[k];
+        for (a, v) in a[k][k + 1..].iter().zip(tail.iter()) {
+            s -= a * v;
         }
-        x[k] = s / a[k][k];
+        head[k] = s / a[k][k];
     }
     (det != 0.0 && det.is_finite() && x.iter().all(|v| v.is_finite())).then_some((x, det))
 }
