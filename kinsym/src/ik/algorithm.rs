@@ -696,6 +696,90 @@ mod tests {
     use super::*;
     use crate::ik::tests::HandPlanar3r;
 
+    /// Phase 2 with Broyden-updated constraint rows ends on the root that plain Newton with
+    /// J_e evaluated at every step reaches from the same point of the fibre, wherever that
+    /// Newton converges in steps within [`IkOptions::max_newton_step`] (so that phase 2's step
+    /// limit does not send it elsewhere); and for most starts it evaluates J_e once and takes
+    /// at most two iterations more than that Newton takes steps, so the updates carried it
+    /// (with y of the wrong sign the same roots are reached, through J_e evaluated again after
+    /// failed steps, in 18 to 65 iterations).
+    #[test]
+    fn broyden_phase_two_reaches_the_root_of_exact_newton() {
+        struct Counting<'a>(&'a HandPlanar3r, std::cell::Cell<u32>);
+        impl Kernels<3, 2> for Counting<'_> {
+            type Task = crate::ik::PlanarPosition;
+            fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
+                self.0.forward(q)
+            }
+            fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
+                self.0.jacobian(q)
+            }
+            fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
+                self.0.constraint(q, out)
+            }
+            fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+                self.1.set(self.1.get() + 1);
+                self.0.extended_jacobian(q)
+            }
+            fn objective(&self, q: &[f64; 3]) -> f64 {
+                self.0.objective(q)
+            }
+            fn limits(&self) -> [(f64, f64); 3] {
+                self.0.limits()
+            }
+        }
+        let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
+        let (mut compared, mut saved) = (0, 0);
+        let mut state = 0x5eed_u64;
+        for _ in 0..200 {
+            let start: [f64; 3] = std::array::from_fn(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                -2.5 + 5.0 * (state >> 11) as f64 / (1u64 << 53) as f64
+            });
+            let target = HandPlanar3r.forward(&start);
+            // Plain Newton on F = [x ⊖ f; −G], J_e at every step, until the step is below
+            // 1e-12 rad.
+            let (mut newton, mut steps, mut short) = (start, 0, true);
+            while steps < 50 {
+                let mut g = [0.0];
+                HandPlanar3r.constraint(&newton, &mut g);
+                let x = HandPlanar3r.forward(&newton);
+                let f = [target[0] - x[0], target[1] - x[1], -g[0]];
+                let Some((d, _)) = solve_square(&HandPlanar3r.extended_jacobian(&newton), &f)
+                else {
+                    short = false;
+                    break;
+                };
+                steps += 1;
+                short &= d.iter().all(|v| v.abs() <= options.max_newton_step);
+                newton = add(&newton, &d, 1.0);
+                if d.iter().all(|v| v.abs() <= 1e-12) {
+                    break;
+                }
+            }
+            let mut g = [0.0];
+            HandPlanar3r.constraint(&newton, &mut g);
+            if !short || g[0].abs() > 1e-12 || newton.iter().any(|v| v.abs() > std::f64::consts::PI)
+            {
+                continue;
+            }
+            let kernels = Counting(&HandPlanar3r, std::cell::Cell::new(0));
+            let query = Query::new(&kernels, &target, &start, &options).unwrap();
+            let mut counts = Counts::default();
+            let mut root = start;
+            assert!(query.extremise(&mut root, &mut counts), "{start:?}");
+            let gap = root.iter().zip(&newton).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(gap < 1e-9, "{start:?}: Broyden {root:?}, Newton {newton:?}");
+            compared += 1;
+            saved += u32::from(kernels.1.get() == 1 && counts.iterations <= steps + 2);
+        }
+        assert!(compared >= 10, "only {compared} starts compared");
+        assert!(
+            saved * 2 > compared,
+            "only {saved} of {compared} runs were carried by the updates"
+        );
+    }
+
     /// On the planar 3R's fibre, `other_root` ends on G = 0 on the far side from the root that
     /// Newton heads for: it walked against the Newton direction (checked by the sign of the
     /// first step) and the root differs from Newton's.
