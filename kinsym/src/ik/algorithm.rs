@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use nalgebra::SMatrix;
 
-use super::linear::{broyden, damped_step, gradient, solve_square};
+use super::linear::{broyden, damped_step, damped_step_with, gradient, gram, solve_square};
 use super::rng::SplitMix64;
 use super::task::TaskSpace;
 use super::{Budget, IkError, IkOptions, IkSolution, Kernels};
@@ -278,6 +278,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         // f and J come from one program at every trial (J is needed where a trial is
         // accepted, which is most of the time).
         let (mut current, mut j) = kernels.forward_jacobian(q);
+        // JJᵀ, kept with J: a rejected trial changes only λ.
+        let mut jjt = gram(&j);
         let mut e = K::Task::error(&current, self.target);
         let mut cost = norm_sq(&e);
         if !cost.is_finite() {
@@ -315,7 +317,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             if lambda.is_nan() {
                 lambda = 1e-3 * scale;
             }
-            let accepted = self.bounded_step(q, j, &e, lambda).and_then(|step| {
+            let accepted = self.bounded_step(q, j, jjt, &e, lambda).and_then(|step| {
                 let trial = self.clamp(add(q, &step, 1.0));
                 let (at, jt) = kernels.forward_jacobian(&trial);
                 let te = K::Task::error(&at, self.target);
@@ -326,6 +328,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             match accepted {
                 Some((trial, at, jt, te, tc)) => {
                     (*q, current, j, e, cost) = (trial, at, jt, te, tc);
+                    jjt = gram(&j);
                     lambda = (lambda / 3.0).max(1e-12 * scale);
                     if cost < 0.98 * reference {
                         reference = cost;
@@ -357,10 +360,11 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         &self,
         q: &[f64; N],
         mut j: [[f64; N]; M],
+        mut jjt: [[f64; M]; M],
         e: &[f64; M],
         lambda: f64,
     ) -> Option<[f64; N]> {
-        let mut step = damped_step(&j, e, lambda)?;
+        let mut step = damped_step_with(&jjt, &j, e, lambda)?;
         // Each pass holds at least one more joint, so N passes are enough.
         for _ in 0..N {
             let mut held = false;
@@ -368,6 +372,12 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 let pushed_out =
                     (q[i] <= lower && step[i] < 0.0) || (q[i] >= upper && step[i] > 0.0);
                 if pushed_out && j.iter().any(|row| row[i] != 0.0) {
+                    // JJᵀ without column i: minus its outer product.
+                    for (r, out) in jjt.iter_mut().enumerate() {
+                        for (c, v) in out.iter_mut().enumerate() {
+                            *v -= j[r][i] * j[c][i];
+                        }
+                    }
                     j.iter_mut().for_each(|row| row[i] = 0.0);
                     held = true;
                 }
@@ -375,7 +385,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             if !held {
                 break;
             }
-            step = damped_step(&j, e, lambda)?;
+            step = damped_step_with(&jjt, &j, e, lambda)?;
         }
         Some(step)
     }

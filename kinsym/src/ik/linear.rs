@@ -88,7 +88,7 @@ fn solve_spd<const K: usize>(a: &[[f64; K]; K], b: &[f64; K]) -> Option<[f64; K]
 }
 
 /// JJᵀ (M×M): the entries on and below the diagonal, mirrored.
-fn gram<const N: usize, const M: usize>(j: &[[f64; N]; M]) -> [[f64; M]; M] {
+pub(super) fn gram<const N: usize, const M: usize>(j: &[[f64; N]; M]) -> [[f64; M]; M] {
     let mut out = [[0.0; M]; M];
     for r in 0..M {
         for c in 0..=r {
@@ -118,7 +118,17 @@ pub(super) fn damped_step<const N: usize, const M: usize>(
     e: &[f64; M],
     lambda: f64,
 ) -> Option<[f64; N]> {
-    let mut a = gram(j);
+    damped_step_with(&gram(j), j, e, lambda)
+}
+
+/// [`damped_step`] with JJᵀ given (`jjt`, from [`gram`] or kept up to date by the caller).
+pub(super) fn damped_step_with<const N: usize, const M: usize>(
+    jjt: &[[f64; M]; M],
+    j: &[[f64; N]; M],
+    e: &[f64; M],
+    lambda: f64,
+) -> Option<[f64; N]> {
+    let mut a = *jjt;
     for (i, row) in a.iter_mut().enumerate() {
         row[i] += lambda;
     }
