@@ -17,8 +17,10 @@
 //!    [`IkOptions::max_newton_step`] radians in every joint (a full step across a region where
 //!    J_e is nearly singular can land on another branch of G = 0), accepted only while the
 //!    iterate stays within the limits and J_e stays regular (|det J_e| over Hadamard's bound
-//!    above [`IkOptions::min_relative_det`]). If that fails and r = 1 (the fibre is a
-//!    curve), the fibre is followed from the phase-1 answer the other way, against the Newton
+//!    above [`IkOptions::min_relative_det`]). Near the root, where the steps are full, J_e
+//!    is not evaluated again: its task rows are J at the new point and its constraint rows
+//!    get Broyden's secant update, so a step costs G instead of J_e. If Newton fails and
+//!    r = 1 (the fibre is a curve), the fibre is followed from the phase-1 answer the other way, against the Newton
 //!    direction, until G changes sign, and Newton runs from there. If that fails too, phase 1 restarts from a random
 //!    configuration for another point of the fibre, up to [`IkOptions::extremal_attempts`]
 //!    times; after that (or when the budget runs out) the first phase-1 configuration is
