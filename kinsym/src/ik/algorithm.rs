@@ -24,6 +24,12 @@ const G_DISTANCE: f64 = 1e-10;
 const CORRECTIONS: usize = 4;
 /// A phase-2 step this small (radians, every joint) has converged.
 const NEWTON_CONVERGED: f64 = 1e-12;
+/// How many random configurations a restart of phase 1 draws to start from the nearest (by
+/// [`TaskSpace::distance_sq`]). Under TRAC-IK's protocol (2 000 queries, callgrind) 8 took
+/// 4–8 % off the instructions of a query against a single draw (16 and 32: less), most on the
+/// Panda, whose phase-1 runs stall against the limits about 1.5 times a query; the solve and
+/// extremal rates stayed within ±0.4 points.
+const RESTART_CANDIDATES: usize = 8;
 /// A full turn.
 const TURN: f64 = 2.0 * std::f64::consts::PI;
 /// The most steps [`Query::other_root`] walks along the fibre (at 0.25 rad a step, about two
@@ -54,7 +60,7 @@ where
                 Reach::Converged => break,
                 Reach::Stalled => {
                     counts.restarts += 1;
-                    q = query.random(&mut rng);
+                    q = query.restart(&mut rng);
                 }
                 // Out of budget: the first configuration within tolerance, if there is one.
                 Reach::Out(budget) => {
@@ -83,7 +89,7 @@ where
         // Neither way along the fibre led to a root within the limits: another phase-1
         // answer, from a random configuration, may lie on a branch of the fibre that has one.
         counts.restarts += 1;
-        q = query.random(&mut rng);
+        q = query.restart(&mut rng);
     }
     let reached = first.unwrap_or(q);
     Ok(query.solution(reached, counts, false))
@@ -245,6 +251,25 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             *qi = (lo + (hi - lo) * rng.unit()).clamp(lower, upper);
         }
         q
+    }
+
+    /// Where phase 1 restarts: of [`RESTART_CANDIDATES`] configurations drawn by
+    /// [`Self::random`], the one nearest the target by [`TaskSpace::distance_sq`] (a draw
+    /// costs f, about a hundredth of a stalled run; a start nearer the target stalls less
+    /// often).
+    fn restart(&self, rng: &mut SplitMix64) -> [f64; N] {
+        let cost = |q: &[f64; N]| K::Task::distance_sq(&self.kernels.forward(q), self.target);
+        let mut best = self.random(rng);
+        let mut lowest = cost(&best);
+        for _ in 1..RESTART_CANDIDATES {
+            let q = self.random(rng);
+            let c = cost(&q);
+            // NaN costs lose every comparison.
+            if c < lowest || !lowest.is_finite() {
+                (best, lowest) = (q, c);
+            }
+        }
+        best
     }
 
     fn clamp(&self, mut q: [f64; N]) -> [f64; N] {
@@ -416,9 +441,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// with J_e regular all the way and the target still within tolerance; `q` is then the
     /// root.
     ///
-    /// Two savings near the root, where Newton takes full steps: a full step is tried first
-    /// without the corrections onto the fibre (Newton removes the second-order task error it
-    /// leaves at the next step), and after a full step J_e is not evaluated again: its task
+    /// Two savings. Every step, scaled or full, is tried first without the corrections onto
+    /// the fibre: Newton removes the second-order task error it leaves at the next step, and
+    /// under the weighted merit that error (metres and radians, squared) rarely outweighs the
+    /// drop of G; the corrections are the fallback when it does (under TRAC-IK's protocol,
+    /// 2 000 queries, callgrind, this took 5–14 % off the instructions of a query against
+    /// correcting every scaled step, with the same solve and extremal rates). And near the
+    /// root, where Newton takes full steps, J_e is not evaluated again after a step: its task
     /// rows are J at the new point (from the same program as f) and its constraint rows ∂G/∂q
     /// get Broyden's rank-one update from the step s and the change y of G,
     /// row ← row + (y − row·s) sᵀ/(sᵀs). For r = 1, det J_e is the constraint row times the
@@ -467,27 +496,24 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let merit_of =
                 |f: &[f64; N]| -> f64 { f.iter().zip(&weights).map(|(v, w)| v * v * w).sum() };
             let merit = merit_of(&f);
-            // A full Newton step (within the step limit) is tried first as it is, without
+            // The Newton step, scaled to the step limit, is tried first as it is, without
             // corrections: Newton corrects the task error it leaves (second order in the step)
             // at the next step, and the weighted merit lets that error count in radians.
-            let mut next = None;
-            if scale == 1.0 {
-                let trial = self.fold(add(q, &delta, 1.0));
-                let (at, j) = self.kernels.forward_jacobian(&trial);
-                let e = K::Task::error(&at, self.target);
-                next = self
-                    .residual_with(&trial, Some(e))
-                    .filter(|tf| merit_of(tf) < merit)
-                    .map(|tf| (trial, tf, j));
-            }
-            let full = next.is_some();
+            let trial = self.fold(add(q, &delta, scale));
+            let (at, j) = self.kernels.forward_jacobian(&trial);
+            let e = K::Task::error(&at, self.target);
+            let mut next = self
+                .residual_with(&trial, Some(e))
+                .filter(|tf| merit_of(tf) < merit)
+                .map(|tf| (trial, tf, j));
+            let full = next.is_some() && scale == 1.0;
             for _ in 0..12 {
                 if next.is_some() {
                     break;
                 }
-                // A scaled step leaves the fibre by O(step²); Gauss–Newton on the task error
-                // brings it back before ‖F‖ is compared, or the task error, already at the
-                // tolerance, would veto every step long enough to move along the fibre.
+                // The step without corrections was vetoed: a scaled step leaves the fibre by
+                // O(step²), and Gauss–Newton on the task error brings it back before the merit
+                // is compared (halving the step each time the merit still does not fall).
                 next = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts).and_then(
                     |(t, e, j)| {
                         let tf = self.residual_with(&t, Some(e))?;

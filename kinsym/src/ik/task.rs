@@ -29,6 +29,13 @@ pub trait TaskSpace<const M: usize> {
 
     /// Calls `f` with every number of `value`, in order.
     fn for_each(value: &Self::Value, f: &mut dyn FnMut(f64));
+
+    /// A cheap measure of how far `current` is from `target`, zero only at the target and
+    /// equal to ‖[`Self::error`]‖² to second order there: what a restart compares between
+    /// candidate starting points. The default is ‖error‖² itself.
+    fn distance_sq(current: &Self::Value, target: &Self::Value) -> f64 {
+        Self::error(current, target).iter().map(|v| v * v).sum()
+    }
 }
 
 /// The 6-D pose: a homogeneous transform, row-major (`m[i][j]` row i, column j; translation in
@@ -127,6 +134,20 @@ impl TaskSpace<6> for Pose {
 
     fn for_each(value: &[[f64; 4]; 4], f: &mut dyn FnMut(f64)) {
         value.iter().flatten().for_each(|&v| f(v));
+    }
+
+    /// ‖Δp‖² + 3 − tr(R_targetᵀ R): the rotation part is 2(1 − cos θ) for the angle θ between
+    /// the two orientations, θ² to second order, without the rotation log.
+    fn distance_sq(current: &[[f64; 4]; 4], target: &[[f64; 4]; 4]) -> f64 {
+        let mut d = 3.0;
+        for i in 0..3 {
+            let dp = target[i][3] - current[i][3];
+            d += dp * dp;
+            for j in 0..3 {
+                d -= target[i][j] * current[i][j];
+            }
+        }
+        d
     }
 }
 

@@ -231,6 +231,40 @@ fn pose_errors_are_measured_in_the_target_frame() {
     assert!((e[4] + 2e-3).abs() < 1e-12 && e[3].abs() < 1e-12, "{e:?}");
 }
 
+/// `Pose::distance_sq` is ‖Δp‖² + 2(1 − cos θ) for a pose turned by θ about an axis (built by
+/// Rodrigues' formula here) and moved by Δp, and agrees with ‖error‖² to second order.
+#[test]
+fn the_pose_distance_is_the_offset_and_the_angle() {
+    let axis = [2.0f64 / 7.0, 3.0 / 7.0, 6.0 / 7.0];
+    let target =
+        [[0.0, -1.0, 0.0, 0.3], [1.0, 0.0, 0.0, -0.2], [0.0, 0.0, 1.0, 0.5], [0.0, 0.0, 0.0, 1.0]];
+    for (theta, offset) in [(1e-3, 2e-3), (0.7, 0.1), (PI, 0.0), (2.5, 1.5)] {
+        let (s, c) = f64::sin_cos(theta);
+        let k = [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]];
+        // R = I + sin θ K + (1 − cos θ) K², the turn about `axis`; current = target · R.
+        let r: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let k2: f64 = (0..3).map(|l| k[i][l] * k[l][j]).sum();
+                f64::from(u8::from(i == j)) + s * k[i][j] + (1.0 - c) * k2
+            })
+        });
+        let mut current = target;
+        for i in 0..3 {
+            for j in 0..3 {
+                current[i][j] = (0..3).map(|l| target[i][l] * r[l][j]).sum();
+            }
+        }
+        current[2][3] += offset;
+        let d = Pose::distance_sq(&current, &target);
+        let expected = offset * offset + 2.0 * (1.0 - c);
+        assert!((d - expected).abs() < 1e-14, "θ = {theta}: {d} against {expected}");
+        if theta < 1e-2 {
+            let e: f64 = Pose::error(&current, &target).iter().map(|v| v * v).sum();
+            assert!((d / e - 1.0).abs() < 1e-6, "θ = {theta}: {d} against ‖e‖² = {e}");
+        }
+    }
+}
+
 #[test]
 fn non_rigid_targets_are_refused() {
     let mut m =
