@@ -113,7 +113,9 @@ pub struct IkOptions {
     pub extremal: bool,
     /// How many phase-1 answers phase 2 starts from before giving up on G = 0: the first from
     /// the seed, the others from random configurations (Newton from one point of the fibre
-    /// may head for a root outside the limits).
+    /// may head for a root outside the limits). The default, 6, is where more attempts stop
+    /// paying: under TRAC-IK's protocol (2 000 queries) 8 raised the extremal share by 0.05–0.5
+    /// points for 1–5 % more instructions a query, 5 lowered it by 0.15–0.9 points.
     pub extremal_attempts: u32,
 }
 
@@ -129,7 +131,7 @@ impl Default for IkOptions {
             max_newton_step: 0.25,
             min_relative_det: 1e-9,
             extremal: true,
-            extremal_attempts: 8,
+            extremal_attempts: 6,
         }
     }
 }
