@@ -538,15 +538,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 (je, exact) = (self.kernels.extended_jacobian(q), true);
                 continue;
             }
-            // The step, with whole turns of folded joints taken out (G is periodic in them).
+            // The step, with whole turns of folded joints taken out by `angle::wrap` (G is
+            // periodic in them).
             let mut s = [0.0; N];
             for ((si, (t, v)), &(lower, upper)) in
                 s.iter_mut().zip(trial.iter().zip(q.iter())).zip(&self.limits)
             {
-                *si = t - v;
-                if upper - lower >= TURN {
-                    *si -= TURN * (*si / TURN).round();
-                }
+                *si = if upper - lower >= TURN { crate::angle::wrap(t - v) } else { t - v };
             }
             for (k, row) in je[m..].iter_mut().enumerate() {
                 // y = G(trial) − G(q); F holds −G.
