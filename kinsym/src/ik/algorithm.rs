@@ -30,6 +30,29 @@ const NEWTON_CONVERGED: f64 = 1e-12;
 /// Panda, whose phase-1 runs stall against the limits about 1.5 times a query; the solve and
 /// extremal rates stayed within ±0.4 points.
 const RESTART_CANDIDATES: usize = 8;
+/// The most a phase-1 step moves any joint (radians; metres for a prismatic joint), on top of
+/// the damping: from a far start the first, lightly damped steps are long, and clamping them
+/// pins joints at their bounds where the run then stalls. Under TRAC-IK's protocol (2 000
+/// queries, callgrind) 1 rad took 3–8 % off the instructions of a query (phase-1 iterations
+/// from the midpoint seed: iiwa 14 11.8 → 9.8, Panda 24.6 → 21.9; 0.3–2 rad did less).
+const MAX_REACH_STEP: f64 = 1.0;
+/// The share of each joint's range, about its midpoint, from which restarts draw (joints that
+/// turn fully draw from the whole turn): a start near a bound stalls more often. With 0.7
+/// against 1, the iiwa 14 restarted 0.25 → 0.19 times a query; narrower draws (0.5, 0.3)
+/// made the Panda, whose answers need the whole range, restart more.
+const RESTART_SPREAD: f64 = 0.7;
+/// A phase-1 run is at a constrained stationary point, and restarts without waiting for
+/// `stall_iterations`, when a joint is held at its bound and the linear model of the other
+/// joints' nearly undamped step (λ at most [`HELD_DAMPING`] times the scale of JJᵀ) predicts
+/// less than this share of decrease of ‖e‖²: the joints still free cannot reduce the error,
+/// to first order, and the held ones would have to leave the box. (A nearly singular J whose
+/// step still reduces the model is not such a point.) On the Panda this took about 10 % off
+/// the instructions of a query, with the same number of restarts: the runs it cuts short
+/// stalled anyway.
+const HELD_STALL_GAIN: f64 = 0.05;
+/// The damping (relative to the largest diagonal entry of JJᵀ) below which [`HELD_STALL_GAIN`]
+/// applies: with more, a small predicted decrease may be the damping's.
+const HELD_DAMPING: f64 = 1e-2;
 /// A full turn.
 const TURN: f64 = 2.0 * std::f64::consts::PI;
 /// The most steps [`Query::other_root`] walks along the fibre (at 0.25 rad a step, about two
@@ -239,7 +262,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         SplitMix64::from_values(values[..k].iter().chain(self.seed.iter()))
     }
 
-    /// A configuration drawn uniformly from the limits ([−π, π] for an unlimited joint).
+    /// A configuration drawn uniformly from the middle [`RESTART_SPREAD`] of each joint's
+    /// range, or from the whole turn for a joint whose range spans one ([−π, π] for an
+    /// unlimited joint).
     fn random(&self, rng: &mut SplitMix64) -> [f64; N] {
         let mut q = [0.0; N];
         for (qi, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
@@ -248,7 +273,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             } else {
                 (-std::f64::consts::PI, std::f64::consts::PI)
             };
-            *qi = (lo + (hi - lo) * rng.unit()).clamp(lower, upper);
+            let spread = if hi - lo >= TURN { 1.0 } else { RESTART_SPREAD };
+            *qi = (0.5 * (lo + hi) + spread * (hi - lo) * (rng.unit() - 0.5)).clamp(lower, upper);
         }
         q
     }
@@ -342,8 +368,28 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             if lambda.is_nan() {
                 lambda = 1e-3 * scale;
             }
-            let accepted = self.bounded_step(q, j, jjt, &e, lambda).and_then(|step| {
-                let trial = self.clamp(add(q, &step, 1.0));
+            let step = self.bounded_step(q, j, jjt, &e, lambda);
+            let held_stationary = run >= 3
+                && cost > bound
+                && lambda <= HELD_DAMPING * scale
+                && step.as_ref().is_some_and(|(step, free)| {
+                    let held = (0..N).any(|i| {
+                        free.iter().all(|row| row[i] == 0.0) && j.iter().any(|row| row[i] != 0.0)
+                    });
+                    // ‖e − J_free δ‖²: what the linear model leaves of the error.
+                    let left: f64 = free
+                        .iter()
+                        .zip(&e)
+                        .map(|(row, ei)| {
+                            let moved: f64 = row.iter().zip(step).map(|(a, b)| a * b).sum();
+                            (ei - moved) * (ei - moved)
+                        })
+                        .sum();
+                    held && left >= (1.0 - HELD_STALL_GAIN) * cost
+                });
+            let accepted = step.and_then(|(step, _)| {
+                let largest = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let trial = self.clamp(add(q, &step, (MAX_REACH_STEP / largest).min(1.0)));
                 let (at, jt) = kernels.forward_jacobian(&trial);
                 let te = K::Task::error(&at, self.target);
                 let tc = norm_sq(&te);
@@ -367,7 +413,10 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                     since += 1;
                 }
             }
-            if since >= self.options.stall_iterations || run >= self.options.restart_iterations {
+            if since >= self.options.stall_iterations
+                || run >= self.options.restart_iterations
+                || held_stationary
+            {
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
                 best.offer(norms_of(&current), stationary);
                 return Reach::Stalled;
@@ -381,6 +430,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// it, clamping cuts such a step short again and again and the run stalls; with it the
     /// other joints make up for the blocked one (on the iiwa 14 under TRAC-IK's protocol,
     /// phase 1 alone went from 40 to 13 iterations a query, restarts from 0.35 to 0.10).
+    /// Returns δ with J of the free joints (the held ones' columns zeroed).
     fn bounded_step(
         &self,
         q: &[f64; N],
@@ -388,7 +438,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         mut jjt: [[f64; M]; M],
         e: &[f64; M],
         lambda: f64,
-    ) -> Option<[f64; N]> {
+    ) -> Option<([f64; N], [[f64; N]; M])> {
         let mut step = damped_step_with(&jjt, &j, e, lambda)?;
         // Each pass holds at least one more joint, so N passes are enough.
         for _ in 0..N {
@@ -412,7 +462,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             step = damped_step_with(&jjt, &j, e, lambda)?;
         }
-        Some(step)
+        Some((step, j))
     }
 
     /// F = [e; −G] at q (N values), or `None` when it is not finite.
@@ -728,7 +778,7 @@ fn norm_sq(e: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ik::tests::HandPlanar3r;
+    use crate::ik::tests::{HandPlanar3r, Watched};
 
     /// Phase 2 with Broyden-updated constraint rows ends on the root that plain Newton with
     /// J_e evaluated at every step reaches from the same point of the fibre, wherever that
@@ -739,29 +789,6 @@ mod tests {
     /// failed steps, in 18 to 65 iterations).
     #[test]
     fn broyden_phase_two_reaches_the_root_of_exact_newton() {
-        struct Counting<'a>(&'a HandPlanar3r, std::cell::Cell<u32>);
-        impl Kernels<3, 2> for Counting<'_> {
-            type Task = crate::ik::PlanarPosition;
-            fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
-                self.0.forward(q)
-            }
-            fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
-                self.0.jacobian(q)
-            }
-            fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
-                self.0.constraint(q, out)
-            }
-            fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
-                self.1.set(self.1.get() + 1);
-                self.0.extended_jacobian(q)
-            }
-            fn objective(&self, q: &[f64; 3]) -> f64 {
-                self.0.objective(q)
-            }
-            fn limits(&self) -> [(f64, f64); 3] {
-                self.0.limits()
-            }
-        }
         let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
         let (mut compared, mut saved) = (0, 0);
         let mut state = 0x5eed_u64;
@@ -797,7 +824,7 @@ mod tests {
             {
                 continue;
             }
-            let kernels = Counting(&HandPlanar3r, std::cell::Cell::new(0));
+            let kernels = Watched::new(HandPlanar3r.limits());
             let query = Query::new(&kernels, &target, &start, &options).unwrap();
             let mut counts = Counts::default();
             let mut root = start;
@@ -805,13 +832,116 @@ mod tests {
             let gap = root.iter().zip(&newton).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             assert!(gap < 1e-9, "{start:?}: Broyden {root:?}, Newton {newton:?}");
             compared += 1;
-            saved += u32::from(kernels.1.get() == 1 && counts.iterations <= steps + 2);
+            saved += u32::from(kernels.extended.get() == 1 && counts.iterations <= steps + 2);
         }
         assert!(compared >= 10, "only {compared} starts compared");
         assert!(
             saved * 2 > compared,
             "only {saved} of {compared} runs were carried by the updates"
         );
+    }
+
+    /// No phase-1 trial lies more than 1 rad ([`MAX_REACH_STEP`]) in any joint from the iterate it was
+    /// taken from, although the damped step from the start is longer: from the nearly
+    /// stretched planar 3R, a target on the far side. Every trial is evaluated where
+    /// `forward_jacobian` is called, and each is taken from an earlier evaluated point (the
+    /// start or an accepted trial).
+    #[test]
+    fn phase_one_steps_are_at_most_one_radian() {
+        let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
+        let start = [0.1, 0.1, 0.1];
+        let target = [-1.2, 1.5];
+        let x = HandPlanar3r.forward(&start);
+        let e = [target[0] - x[0], target[1] - x[1]];
+        let j = HandPlanar3r.jacobian(&start);
+        let (_, scale) = gradient(&j, &e);
+        let first = damped_step(&j, &e, 1e-3 * scale).unwrap();
+        assert!(first.iter().any(|v| v.abs() > 2.0), "{first:?}");
+        let kernels = Watched::new(HandPlanar3r.limits());
+        let query = Query::new(&kernels, &target, &start, &options).unwrap();
+        let (mut q, mut counts, mut best) = (start, Counts::default(), Best::none());
+        let end = query.reach(&mut q, &mut counts, &mut best);
+        let points = kernels.jacobian_at.borrow();
+        assert!(points.len() > 2);
+        for (k, p) in points.iter().enumerate().skip(1) {
+            let near = points[..k]
+                .iter()
+                .any(|from| from.iter().zip(p).all(|(a, b)| (a - b).abs() <= 1.0 + 1e-12));
+            assert!(near, "trial {k} at {p:?} is more than a radian from every earlier point");
+        }
+        assert!(matches!(end, Reach::Converged));
+    }
+
+    /// Restarts draw from the middle [`RESTART_SPREAD`] of a limited joint's range (and fill
+    /// it), and from the whole range of a joint that turns fully.
+    #[test]
+    fn restarts_draw_from_the_middle_of_the_limits() {
+        let limited = Watched::limited();
+        let options = IkOptions::default();
+        let query = Query::new(&limited, &[1.0, 1.0], &[0.5, 0.3, 0.3], &options).unwrap();
+        let mut rng = query.rng();
+        let (mut lowest, mut highest) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for _ in 0..2_000 {
+            let q = query.random(&mut rng);
+            for i in 0..3 {
+                lowest[i] = lowest[i].min(q[i]);
+                highest[i] = highest[i].max(q[i]);
+            }
+        }
+        // Joint 1 in [0, π/2]: the middle 70 % is [0.15, 0.85]·π/2.
+        let half = std::f64::consts::FRAC_PI_2;
+        let (lo, hi) = (0.5 * half * (1.0 - RESTART_SPREAD), 0.5 * half * (1.0 + RESTART_SPREAD));
+        assert!(lowest[0] >= lo && highest[0] <= hi, "{} {}", lowest[0], highest[0]);
+        assert!(lowest[0] < lo + 0.01 && highest[0] > hi - 0.01, "{} {}", lowest[0], highest[0]);
+        // Joints 2 and 3 in [−π, π], a full turn.
+        let pi = std::f64::consts::PI;
+        for i in 1..3 {
+            assert!(
+                lowest[i] < -pi + 0.02 && highest[i] > pi - 0.02,
+                "{i}: {} {}",
+                lowest[i],
+                highest[i]
+            );
+        }
+    }
+
+    /// A run that a held joint keeps from the target ends at the constrained stationary point
+    /// by the held-joint test ([`HELD_STALL_GAIN`]), not by running out of iterations: with
+    /// the stall and restart counters out of reach, phase 1 on the planar 3R with joint 1 in
+    /// [0, π/2] ends `Stalled` within 60 iterations (11 to 20 here), with joint 1 held at 0 and
+    /// the error the closest approach the box allows. (From some seeds, such as [0.5, 0.3, 0.3],
+    /// the run ends instead at the folded saddle, tip at (1, 0), where the free joints' gradient
+    /// vanishes too and the stall counter would stop it as well.) By hand: with q1 = 0 the tip lies within 2 of (1, 0),
+    /// so the target t is |t − (1, 0)| − 2 away at best (q1 > 0 only turns that circle's centre
+    /// away from t, which lies below the x axis).
+    #[test]
+    fn a_held_joint_that_blocks_the_target_ends_the_run_at_the_closest_approach() {
+        let limited = Watched::limited();
+        let options = IkOptions {
+            time_limit: f64::INFINITY,
+            max_iterations: 60,
+            stall_iterations: 1_000,
+            restart_iterations: 1_000,
+            ..IkOptions::default()
+        };
+        for (radius, angle) in [(2.9f64, -1.0f64), (2.7, -1.3), (2.95, -0.8)] {
+            let target = [radius * angle.cos(), radius * angle.sin()];
+            let closest = (target[0] - 1.0).hypot(target[1]) - 2.0;
+            assert!(closest > 0.1, "{target:?} is within reach");
+            let query = Query::new(&limited, &target, &[0.5, -0.3, 0.3], &options).unwrap();
+            let (mut q, mut counts, mut best) = ([0.5, -0.3, 0.3], Counts::default(), Best::none());
+            let end = query.reach(&mut q, &mut counts, &mut best);
+            assert!(matches!(end, Reach::Stalled), "{target:?}: the run was not stopped");
+            let reached = limited.forward(&q);
+            let error = (reached[0] - target[0]).hypot(reached[1] - target[1]);
+            assert!(q[0] == 0.0, "{target:?}: joint 1 not held at its bound, q = {q:?}");
+            // The test stops the run once the free joints' model takes less than 5 % off ‖e‖²,
+            // so within about 2.5 % of the closest |e| (seen: 0.002 % to 0.24 %).
+            assert!(
+                error >= closest - 1e-12 && error - closest < 0.025 * closest,
+                "{target:?}: error {error}, closest {closest}"
+            );
+        }
     }
 
     /// On the planar 3R's fibre, `other_root` ends on G = 0 on the far side from the root that

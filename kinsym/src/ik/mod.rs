@@ -10,9 +10,11 @@
 //!    without a barrier's bias on the answer, and the extended-Jacobian phase moves off a
 //!    clamped bound anyway), with an active set: a joint at a bound that the step would push
 //!    further out is held and the step recomputed without it, so that the other joints make
-//!    up for it instead of the clamped step stalling. When the error stops decreasing the phase restarts from a
-//!    configuration drawn uniformly from the limits by a PRNG seeded from the bits of the target
-//!    and the seed, so the same query always gives the same answer.
+//!    up for it instead of the clamped step stalling; no step moves a joint more than 1 rad.
+//!    When the error stops decreasing, or a joint is held and the others' linear model cannot
+//!    reduce the error (a constrained stationary point), the phase restarts from the nearest
+//!    of a few configurations drawn from the middle of the limits by a PRNG seeded from the
+//!    bits of the target and the seed, so the same query always gives the same answer.
 //! 2. **Move along the fibre onto G = 0**: Newton on F with J_e, each step scaled to at most
 //!    [`IkOptions::max_newton_step`] radians in every joint (a full step across a region where
 //!    J_e is nearly singular can land on another branch of G = 0), accepted only while the

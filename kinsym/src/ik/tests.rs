@@ -112,28 +112,48 @@ fn reaches_random_targets_and_lands_on_g_zero() {
     assert!(extremal >= 190, "only {extremal} of 200 answers extremal");
 }
 
-/// [`HandPlanar3r`] with joint 1 limited to [0, π/2].
-struct Limited;
+/// [`HandPlanar3r`] with limits of a test's choosing, counting its J_e evaluations and recording
+/// where J is evaluated: what the tests of the algorithm's steps observe.
+pub(super) struct Watched {
+    limits: [(f64, f64); 3],
+    /// Every q at which J (alone or with f) was evaluated, in order.
+    pub(super) jacobian_at: std::cell::RefCell<Vec<[f64; 3]>>,
+    /// How many times J_e was evaluated.
+    pub(super) extended: std::cell::Cell<u32>,
+}
 
-impl Kernels<3, 2> for Limited {
+impl Watched {
+    pub(super) fn new(limits: [(f64, f64); 3]) -> Watched {
+        Watched { limits, jacobian_at: Default::default(), extended: Default::default() }
+    }
+
+    /// Joint 1 limited to [0, π/2], joints 2 and 3 to [−π, π].
+    pub(super) fn limited() -> Watched {
+        Watched::new([(0.0, PI / 2.0), (-PI, PI), (-PI, PI)])
+    }
+}
+
+impl Kernels<3, 2> for Watched {
     type Task = PlanarPosition;
     fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
         HandPlanar3r.forward(q)
     }
     fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
+        self.jacobian_at.borrow_mut().push(*q);
         HandPlanar3r.jacobian(q)
     }
     fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
         HandPlanar3r.constraint(q, out)
     }
     fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        self.extended.set(self.extended.get() + 1);
         HandPlanar3r.extended_jacobian(q)
     }
     fn objective(&self, q: &[f64; 3]) -> f64 {
         HandPlanar3r.objective(q)
     }
     fn limits(&self) -> [(f64, f64); 3] {
-        [(0.0, PI / 2.0), (-PI, PI), (-PI, PI)]
+        self.limits
     }
 }
 
@@ -147,8 +167,9 @@ fn a_joint_held_at_its_bound_leaves_the_others_to_reach_the_target() {
     let mut state = 5;
     for _ in 0..50 {
         let q_true = [0.0, -0.4 - 0.8 * lcg(&mut state), -0.8 * lcg(&mut state)];
-        let target = Limited.forward(&q_true);
-        let s = solve(&Limited, &target, &[0.0, 0.6, 0.6], &options).unwrap();
+        let limited = Watched::limited();
+        let target = limited.forward(&q_true);
+        let s = solve(&limited, &target, &[0.0, 0.6, 0.6], &options).unwrap();
         assert_eq!(s.restarts, 0, "{q_true:?} → {s:?}");
         assert!(s.position_error <= 1e-5 && s.within_limits, "{s:?}");
     }
