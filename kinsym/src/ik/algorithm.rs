@@ -22,6 +22,15 @@ const STATIONARY: f64 = 1e-3;
 const G_DISTANCE: f64 = 1e-10;
 /// Gauss–Newton corrections onto the fibre after a phase-2 step.
 const CORRECTIONS: usize = 4;
+/// A Newton step of phase 2 that moves a joint more than this (two full turns, radians) points
+/// at no root within any joint's limits: J_e is nearly singular because G has a fold along the
+/// fibre here (its slope along the fibre vanishes short of G = 0), and the halved steps would
+/// only creep along it. Phase 2 gives up there (after evaluating a Broyden-updated J_e
+/// exactly). Under TRAC-IK's protocol (2 000 queries, callgrind) this took 9 % and 6 % off
+/// the instructions of a query with `manipulability2` (iiwa 14, Panda; 2 % with
+/// `joint_centering`), with the same extremal shares (±0.05 points): the runs it ends took up
+/// to twelve halvings, each with corrections onto the fibre, and then failed anyway.
+const FOLD_STEP: f64 = 4.0 * std::f64::consts::PI;
 /// A phase-2 step this small (radians, every joint) has converged.
 const NEWTON_CONVERGED: f64 = 1e-12;
 /// How many random configurations a restart of phase 1 draws to start from the nearest (by
@@ -536,6 +545,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 let norms = K::Task::error_norms(&self.kernels.forward(q), self.target);
                 return self.within(norms) && self.within_limits(q);
             }
+            if largest > FOLD_STEP {
+                if exact {
+                    return false;
+                }
+                (je, exact) = (self.kernels.extended_jacobian(q), true);
+                continue;
+            }
             let mut scale = (self.options.max_newton_step / largest).min(1.0);
             // ‖F‖² with each G_k divided by ‖∂G_k/∂q‖ (its distance to G_k = 0 in radians, to
             // first order), so that task error and constraint are weighed in comparable units.
@@ -942,6 +958,41 @@ mod tests {
                 "{target:?}: error {error}, closest {closest}"
             );
         }
+    }
+
+    /// Where the exact Newton step of phase 2 moves a joint more than [`FOLD_STEP`] (J_e nearly
+    /// singular with G far from 0: a fold of G along the fibre), phase 2 gives up at its first
+    /// iteration with one J_e evaluated, instead of halving the step a dozen times. The
+    /// starts are found on the planar 3R by a deterministic search.
+    #[test]
+    fn phase_two_gives_up_at_a_fold_of_g() {
+        let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
+        let mut state = 0xf01d_u64;
+        let mut found = 0;
+        for _ in 0..20_000 {
+            let start: [f64; 3] = std::array::from_fn(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                -3.0 + 6.0 * (state >> 11) as f64 / (1u64 << 53) as f64
+            });
+            let target = HandPlanar3r.forward(&start);
+            let kernels = Watched::new(HandPlanar3r.limits());
+            let query = Query::new(&kernels, &target, &start, &options).unwrap();
+            let f = query.residual(&start).unwrap();
+            let Some((newton, _)) = solve_square(&HandPlanar3r.extended_jacobian(&start), &f)
+            else {
+                continue;
+            };
+            let g_distance =
+                f[2].abs() / norm_sq(&HandPlanar3r.extended_jacobian(&start)[2]).sqrt();
+            if newton.iter().all(|v| v.abs() <= FOLD_STEP) || g_distance < 1e-3 {
+                continue;
+            }
+            found += 1;
+            let (mut q, mut counts) = (start, Counts::default());
+            assert!(!query.extremise(&mut q, &mut counts), "{start:?}");
+            assert_eq!((counts.iterations, kernels.extended.get()), (1, 1), "{start:?}");
+        }
+        assert!(found >= 3, "only {found} starts at a fold");
     }
 
     /// On the planar 3R's fibre, `other_root` ends on G = 0 on the far side from the root that
