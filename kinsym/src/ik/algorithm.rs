@@ -45,11 +45,6 @@ const RESTART_CANDIDATES: usize = 8;
 /// queries, callgrind) 1 rad took 3–8 % off the instructions of a query (phase-1 iterations
 /// from the midpoint seed: iiwa 14 11.8 → 9.8, Panda 24.6 → 21.9; 0.3–2 rad did less).
 const MAX_REACH_STEP: f64 = 1.0;
-/// The share of each joint's range, about its midpoint, from which restarts draw (joints that
-/// turn fully draw from the whole turn): a start near a bound stalls more often. With 0.7
-/// against 1, the iiwa 14 restarted 0.25 → 0.19 times a query; narrower draws (0.5, 0.3)
-/// made the Panda, whose answers need the whole range, restart more.
-const RESTART_SPREAD: f64 = 0.7;
 /// A phase-1 run is at a constrained stationary point, and restarts without waiting for
 /// `stall_iterations`, when a joint is held at its bound and the linear model of the other
 /// joints' nearly undamped step (λ at most [`HELD_DAMPING`] times the scale of JJᵀ) predicts
@@ -271,9 +266,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         SplitMix64::from_values(values[..k].iter().chain(self.seed.iter()))
     }
 
-    /// A configuration drawn uniformly from the middle [`RESTART_SPREAD`] of each joint's
-    /// range, or from the whole turn for a joint whose range spans one ([−π, π] for an
-    /// unlimited joint).
+    /// A configuration drawn uniformly from the limits ([−π, π] for an unlimited joint). (Draws
+    /// from the middle 70 % of each range took 2–4 % off the iiwa 14's instructions but left
+    /// the Panda's targets near its limits harder to reach: one of 10 000 ran out of time.)
     fn random(&self, rng: &mut SplitMix64) -> [f64; N] {
         let mut q = [0.0; N];
         for (qi, &(lower, upper)) in q.iter_mut().zip(&self.limits) {
@@ -282,8 +277,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             } else {
                 (-std::f64::consts::PI, std::f64::consts::PI)
             };
-            let spread = if hi - lo >= TURN { 1.0 } else { RESTART_SPREAD };
-            *qi = (0.5 * (lo + hi) + spread * (hi - lo) * (rng.unit() - 0.5)).clamp(lower, upper);
+            *qi = (lo + (hi - lo) * rng.unit()).clamp(lower, upper);
         }
         q
     }
@@ -886,39 +880,6 @@ mod tests {
             assert!(near, "trial {k} at {p:?} is more than a radian from every earlier point");
         }
         assert!(matches!(end, Reach::Converged));
-    }
-
-    /// Restarts draw from the middle [`RESTART_SPREAD`] of a limited joint's range (and fill
-    /// it), and from the whole range of a joint that turns fully.
-    #[test]
-    fn restarts_draw_from_the_middle_of_the_limits() {
-        let limited = Watched::limited();
-        let options = IkOptions::default();
-        let query = Query::new(&limited, &[1.0, 1.0], &[0.5, 0.3, 0.3], &options).unwrap();
-        let mut rng = query.rng();
-        let (mut lowest, mut highest) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for _ in 0..2_000 {
-            let q = query.random(&mut rng);
-            for i in 0..3 {
-                lowest[i] = lowest[i].min(q[i]);
-                highest[i] = highest[i].max(q[i]);
-            }
-        }
-        // Joint 1 in [0, π/2]: the middle 70 % is [0.15, 0.85]·π/2.
-        let half = std::f64::consts::FRAC_PI_2;
-        let (lo, hi) = (0.5 * half * (1.0 - RESTART_SPREAD), 0.5 * half * (1.0 + RESTART_SPREAD));
-        assert!(lowest[0] >= lo && highest[0] <= hi, "{} {}", lowest[0], highest[0]);
-        assert!(lowest[0] < lo + 0.01 && highest[0] > hi - 0.01, "{} {}", lowest[0], highest[0]);
-        // Joints 2 and 3 in [−π, π], a full turn.
-        let pi = std::f64::consts::PI;
-        for i in 1..3 {
-            assert!(
-                lowest[i] < -pi + 0.02 && highest[i] > pi - 0.02,
-                "{i}: {} {}",
-                lowest[i],
-                highest[i]
-            );
-        }
     }
 
     /// A run that a held joint keeps from the target ends at the constrained stationary point

@@ -13,7 +13,7 @@
 //!    up for it instead of the clamped step stalling; no step moves a joint more than 1 rad.
 //!    When the error stops decreasing, or a joint is held and the others' linear model cannot
 //!    reduce the error (a constrained stationary point), the phase restarts from the nearest
-//!    of a few configurations drawn from the middle of the limits by a PRNG seeded from the
+//!    of a few configurations drawn uniformly from the limits by a PRNG seeded from the
 //!    bits of the target and the seed, so the same query always gives the same answer.
 //! 2. **Move along the fibre onto G = 0**: Newton on F with J_e, each step scaled to at most
 //!    [`IkOptions::max_newton_step`] radians in every joint (a full step across a region where
