@@ -100,7 +100,9 @@ pub struct IkOptions {
     pub time_limit: f64,
     /// The budget of phase-1 iterations over all restarts.
     pub max_iterations: u32,
-    /// Phase-1 iterations without a 2 % decrease of the error before a restart.
+    /// Phase-1 iterations without a 2 % decrease of the error before a restart. (A run that
+    /// reaches a constrained stationary point, a joint held at its bound with the others unable
+    /// to reduce the error, restarts at once, without waiting for these.)
     pub stall_iterations: u32,
     /// Phase-1 iterations of one run before a restart, even while the error decreases (a run
     /// that crawls is cheaper to restart than to finish).
