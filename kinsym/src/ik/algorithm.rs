@@ -46,9 +46,10 @@ const RESTART_CANDIDATES: usize = 8;
 /// from the midpoint seed: iiwa 14 11.8 → 9.8, Panda 24.6 → 21.9; 0.3–2 rad did less).
 const MAX_REACH_STEP: f64 = 1.0;
 /// A phase-1 run is at a constrained stationary point, and restarts without waiting for
-/// `stall_iterations`, when a joint is held at its bound and the linear model of the other
-/// joints' nearly undamped step (λ at most [`HELD_DAMPING`] times the scale of JJᵀ) predicts
-/// less than this share of decrease of ‖e‖²: the joints still free cannot reduce the error,
+/// `stall_iterations`, when (from its third iteration on, above the tolerance's bound on ‖e‖²)
+/// a joint is held at its bound and the linear model of the other joints' nearly undamped step
+/// (λ at most [`HELD_DAMPING`] times the scale of JJᵀ) predicts less than this share of
+/// decrease of ‖e‖², and the step, tried anyway, did not take 2 % off: the joints still free cannot reduce the error,
 /// to first order, and the held ones would have to leave the box. (A nearly singular J whose
 /// step still reduces the model is not such a point.) On the Panda this took about 10 % off
 /// the instructions of a query, with the same number of restarts: the runs it cuts short
@@ -183,7 +184,7 @@ struct Counts {
 enum Reach {
     /// Within tolerance.
     Converged,
-    /// The error stopped decreasing.
+    /// The error stopped decreasing, or the run is at a constrained stationary point.
     Stalled,
     /// A budget ran out.
     Out(Budget),
@@ -418,7 +419,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             if since >= self.options.stall_iterations
                 || run >= self.options.restart_iterations
-                || held_stationary
+                // Unless the trial, taken anyway, made progress after all.
+                || (held_stationary && since > 0)
             {
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
                 best.offer(norms_of(&current), stationary);
@@ -510,7 +512,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// a scaled or corrected step, and before giving up when a step with updated rows fails,
     /// J_e is evaluated exactly; the convergence test reads the updated rows' norms. Under
     /// TRAC-IK's protocol (2 000 queries, callgrind) this took 4–13 % off the instructions of
-    /// a query, with the same solve and extremal rates.
+    /// a query, with the same solve and extremal rates. A Newton step longer than
+    /// [`FOLD_STEP`] ends the run (a fold of G, not a root, lies ahead).
     fn extremise(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
         let m = M.min(N);
         let Some(mut f) = self.residual(q) else { return false };
@@ -854,8 +857,8 @@ mod tests {
     /// No phase-1 trial lies more than 1 rad ([`MAX_REACH_STEP`]) in any joint from the iterate it was
     /// taken from, although the damped step from the start is longer: from the nearly
     /// stretched planar 3R, a target on the far side. Every trial is evaluated where
-    /// `forward_jacobian` is called, and each is taken from an earlier evaluated point (the
-    /// start or an accepted trial).
+    /// `forward_jacobian` is called; the run is replayed from the recorded points (a trial
+    /// becomes the iterate when it lowers ‖e‖², the algorithm's acceptance rule).
     #[test]
     fn phase_one_steps_are_at_most_one_radian() {
         let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
@@ -873,11 +876,20 @@ mod tests {
         let end = query.reach(&mut q, &mut counts, &mut best);
         let points = kernels.jacobian_at.borrow();
         assert!(points.len() > 2);
+        // Replay the run: a trial is accepted when it lowers ‖e‖², and the next is taken from
+        // the iterate.
+        let cost = |q: &[f64; 3]| {
+            let x = HandPlanar3r.forward(q);
+            (target[0] - x[0]).powi(2) + (target[1] - x[1]).powi(2)
+        };
+        let mut iterate = points[0];
+        assert_eq!(iterate, start);
         for (k, p) in points.iter().enumerate().skip(1) {
-            let near = points[..k]
-                .iter()
-                .any(|from| from.iter().zip(p).all(|(a, b)| (a - b).abs() <= 1.0 + 1e-12));
-            assert!(near, "trial {k} at {p:?} is more than a radian from every earlier point");
+            let moved = iterate.iter().zip(p).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(moved <= 1.0 + 1e-12, "trial {k} at {p:?} is {moved} rad from {iterate:?}");
+            if cost(p) < cost(&iterate) {
+                iterate = *p;
+            }
         }
         assert!(matches!(end, Reach::Converged));
     }
@@ -939,10 +951,14 @@ mod tests {
             let kernels = Watched::new(HandPlanar3r.limits());
             let query = Query::new(&kernels, &target, &start, &options).unwrap();
             let f = query.residual(&start).unwrap();
-            let Some((newton, _)) = solve_square(&HandPlanar3r.extended_jacobian(&start), &f)
-            else {
+            let je = HandPlanar3r.extended_jacobian(&start);
+            let Some((newton, det)) = solve_square(&je, &f) else { continue };
+            // Regular by phase 2's own test, so that only the fold exit can end the run at once.
+            if hadamard_ratio(det, &SMatrix::<f64, 3, 3>::from_fn(|i, j| je[i][j]))
+                <= options.min_relative_det
+            {
                 continue;
-            };
+            }
             let g_distance =
                 f[2].abs() / norm_sq(&HandPlanar3r.extended_jacobian(&start)[2]).sqrt();
             if newton.iter().all(|v| v.abs() <= FOLD_STEP) || g_distance < 1e-3 {
