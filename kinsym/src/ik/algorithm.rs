@@ -173,6 +173,16 @@ where
 /// A point on the fibre from [`Query::back_to_fibre`], with its task error and J.
 type Fibre<const N: usize, const M: usize> = ([f64; N], [f64; M], [[f64; N]; M]);
 
+/// A phase-1 step from [`Query::bounded_step`].
+struct BoundedStep<const N: usize, const M: usize> {
+    /// δ.
+    step: [f64; N],
+    /// J of the free joints: the held ones' columns zeroed.
+    free: [[f64; N]; M],
+    /// Whether a joint is held at its bound.
+    held: bool,
+}
+
 /// Iterations and restarts so far.
 #[derive(Clone, Copy, Debug, Default)]
 struct Counts {
@@ -376,24 +386,14 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let held_stationary = run >= 3
                 && cost > bound
                 && lambda <= HELD_DAMPING * scale
-                && step.as_ref().is_some_and(|(step, free)| {
-                    let held = (0..N).any(|i| {
-                        free.iter().all(|row| row[i] == 0.0) && j.iter().any(|row| row[i] != 0.0)
-                    });
-                    // ‖e − J_free δ‖²: what the linear model leaves of the error.
-                    let left: f64 = free
-                        .iter()
-                        .zip(&e)
-                        .map(|(row, ei)| {
-                            let moved: f64 = row.iter().zip(step).map(|(a, b)| a * b).sum();
-                            (ei - moved) * (ei - moved)
-                        })
-                        .sum();
-                    held && left >= (1.0 - HELD_STALL_GAIN) * cost
+                && step.as_ref().is_some_and(|bounded| {
+                    bounded.held
+                        && model_left(&bounded.free, &bounded.step, &e)
+                            >= (1.0 - HELD_STALL_GAIN) * cost
                 });
-            let accepted = step.and_then(|(step, _)| {
-                let largest = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let trial = self.clamp(add(q, &step, (MAX_REACH_STEP / largest).min(1.0)));
+            let accepted = step.and_then(|BoundedStep { step, .. }| {
+                let shorten = (MAX_REACH_STEP / max_abs(&step)).min(1.0);
+                let trial = self.clamp(add(q, &step, shorten));
                 let (at, jt) = kernels.forward_jacobian(&trial);
                 let te = K::Task::error(&at, self.target);
                 let tc = norm_sq(&te);
@@ -435,7 +435,6 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// it, clamping cuts such a step short again and again and the run stalls; with it the
     /// other joints make up for the blocked one (on the iiwa 14 under TRAC-IK's protocol,
     /// phase 1 alone went from 40 to 13 iterations a query, restarts from 0.35 to 0.10).
-    /// Returns δ with J of the free joints (the held ones' columns zeroed).
     fn bounded_step(
         &self,
         q: &[f64; N],
@@ -443,8 +442,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         mut jjt: [[f64; M]; M],
         e: &[f64; M],
         lambda: f64,
-    ) -> Option<([f64; N], [[f64; N]; M])> {
+    ) -> Option<BoundedStep<N, M>> {
         let mut step = damped_step_with(&jjt, &j, e, lambda)?;
+        let mut any_held = false;
         // Each pass holds at least one more joint, so N passes are enough.
         for _ in 0..N {
             let mut held = false;
@@ -465,9 +465,10 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             if !held {
                 break;
             }
+            any_held = true;
             step = damped_step_with(&jjt, &j, e, lambda)?;
         }
-        Some((step, j))
+        Some(BoundedStep { step, free: j, held: any_held })
     }
 
     /// F = [e; −G] at q (N values), or `None` when it is not finite.
@@ -535,7 +536,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 (je, exact) = (self.kernels.extended_jacobian(q), true);
                 continue;
             };
-            let largest = delta.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let largest = max_abs(&delta);
             if largest <= NEWTON_CONVERGED || self.on_extremal_set(&f, &je) {
                 // The last correction is below rounding: q is the root.
                 *q = add(q, &delta, 1.0);
@@ -653,7 +654,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let mut rhs = [0.0; N];
             rhs[N - 1] = 1.0;
             let Some((t, _)) = solve_square(&a, &rhs) else { return false };
-            let largest = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let largest = max_abs(&t);
             tangent = t.map(|v| v / largest);
             let stepped = self.fold(add(&at, &tangent, self.options.max_newton_step));
             let Some((next, e, jn)) = self.back_to_fibre(stepped, counts) else { return false };
@@ -788,10 +789,30 @@ fn norm_sq(e: &[f64]) -> f64 {
     e.iter().map(|v| v * v).sum()
 }
 
+/// The largest |v| (0 for none; NaN entries are passed over).
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// ‖e − Jδ‖²: what the linear model of the step δ leaves of the error e.
+fn model_left<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    step: &[f64; N],
+    e: &[f64; M],
+) -> f64 {
+    j.iter()
+        .zip(e)
+        .map(|(row, ei)| {
+            let moved: f64 = row.iter().zip(step).map(|(a, b)| a * b).sum();
+            (ei - moved) * (ei - moved)
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ik::tests::{HandPlanar3r, Watched};
+    use crate::ik::tests::{lcg, HandPlanar3r, Watched};
 
     /// Phase 2 with Broyden-updated constraint rows ends on the root that plain Newton with
     /// J_e evaluated at every step reaches from the same point of the fibre, wherever that
@@ -943,10 +964,7 @@ mod tests {
         let mut state = 0xf01d_u64;
         let mut found = 0;
         for _ in 0..20_000 {
-            let start: [f64; 3] = std::array::from_fn(|_| {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                -3.0 + 6.0 * (state >> 11) as f64 / (1u64 << 53) as f64
-            });
+            let start: [f64; 3] = std::array::from_fn(|_| -3.0 + 6.0 * lcg(&mut state));
             let target = HandPlanar3r.forward(&start);
             let kernels = Watched::new(HandPlanar3r.limits());
             let query = Query::new(&kernels, &target, &start, &options).unwrap();

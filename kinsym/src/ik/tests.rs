@@ -77,7 +77,7 @@ impl Kernels<3, 2> for HandPlanar3r {
     }
 }
 
-fn lcg(state: &mut u64) -> f64 {
+pub(super) fn lcg(state: &mut u64) -> f64 {
     *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     (*state >> 11) as f64 / (1u64 << 53) as f64
 }
