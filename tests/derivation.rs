@@ -348,3 +348,61 @@ fn long_arms_are_not_singular_where_their_extended_jacobian_is_well_conditioned(
     assert!(well >= 20, "only {well} of 30 configurations well conditioned");
     assert!(tiny_ratio >= 1, "no configuration with a Hadamard ratio below 1e-10");
 }
+
+/// The derivation builds n_J, Z, det JJᵀ and det J_e on J's compact form (rows in a middle
+/// frame, linear rows about a point of the chain), which has J's maximal minors: the quantities
+/// it derives are the same functions as when built on J itself. Checked at random
+/// configurations against a second derivation whose compact form is J, for the Panda URDF
+/// with `manipulability2` (r = 1, where g is det JJᵀ itself) and the iiwa7 preset under a
+/// position task (r = 4, Z of several columns), to 1e-10 of each quantity's size.
+#[test]
+fn the_compact_jacobian_changes_no_derived_quantity() {
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/panda.urdf");
+    let cases: [(&str, Option<kinsym::kinematics::Task>, &str); 2] = [
+        (data, None, "manipulability2"),
+        ("iiwa7", Some(kinsym::kinematics::Task::Position), "joint_centering"),
+    ];
+    for (robot, task, objective) in cases {
+        let mut g = Graph::new();
+        let (chain, default_task) = if robot.ends_with(".urdf") {
+            Chain::load(&mut g, robot, Some("panda_link0"), Some("panda_link8")).unwrap()
+        } else {
+            Chain::preset(&mut g, robot).unwrap()
+        };
+        let model = chain.model(&mut g, task.unwrap_or(default_task)).unwrap();
+        assert_ne!(model.compact_jacobian, model.jacobian, "{robot}");
+        let mut plain = model.clone();
+        plain.compact_jacobian = plain.jacobian.clone();
+        let objective = Objective::parse(objective).unwrap();
+        let d = Derivation::new(&mut g, model, objective.clone()).unwrap();
+        let p = Derivation::new(&mut g, plain, objective).unwrap();
+        let quantities = |d: &Derivation| -> Vec<Vec<ExprId>> {
+            let mut q = vec![
+                vec![d.g],
+                d.extension.constraint.clone(),
+                d.extension.constraint_grad.iter().flatten().copied().collect(),
+                vec![d.det_jjt, d.extension.det],
+            ];
+            q.extend(d.null_space.columns());
+            q
+        };
+        let (a, b) = (quantities(&d), quantities(&p));
+        let mut rng = Rng(0x51ed_2701_9a3c_44b1);
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..d.model.dof()).map(|_| rng.angle()).collect();
+            let at = |roots: &[ExprId]| -> Vec<f64> {
+                let mut bindings = kinsym::tape::Bindings::new(&g);
+                for (&s, &v) in d.model.joints.iter().zip(&q) {
+                    bindings.set(s, v);
+                }
+                kinsym::tape::Tape::new(&g, roots).eval(&bindings)
+            };
+            for (x, y) in a.iter().zip(&b) {
+                let (x, y) = (at(x), at(y));
+                let size = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let gap = x.iter().zip(&y).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+                assert!(gap <= 1e-10 * size, "{robot} at {q:?}: {x:?} against {y:?}");
+            }
+        }
+    }
+}

@@ -277,6 +277,31 @@ impl Bindings {
         Bindings { values }
     }
 
+    /// `count` deterministic pseudo-random bindings of `symbols` (π excepted), every value in
+    /// [0.3, 2.3), away from 0 and from ±π: the sample points at which the derivation tests
+    /// whether a quantity vanishes identically and the kinematics compares forms of J.
+    pub fn samples(graph: &Graph, symbols: &[SymbolId], count: usize) -> Vec<Bindings> {
+        // A fixed linear congruential sequence: reproducible pseudo-random values.
+        let mut state: u64 = 0x853c_49e6_748f_ea9b;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..count)
+            .map(|_| {
+                let mut bindings = Bindings::new(graph);
+                for &sym in symbols {
+                    if sym != SymbolId::PI {
+                        bindings.set(sym, 0.3 + 2.0 * next());
+                    }
+                }
+                bindings
+            })
+            .collect()
+    }
+
     /// Binds a symbol.
     pub fn set(&mut self, sym: SymbolId, value: f64) {
         if sym.index() >= self.values.len() {

@@ -124,8 +124,12 @@ impl Extension {
             .collect();
         let extended_jacobian: Vec<Vec<ExprId>> =
             model.jacobian.iter().chain(&constraint_grad).cloned().collect();
-        // Same row order as J's table, so the leading minors are shared nodes.
-        let det = matrix::det(graph, &extended_jacobian);
+        // det J_e from J's compact form, which differs from J by a factor of determinant 1 (in
+        // the same row order as the derivation's table of minors, so the leading minors are
+        // shared nodes).
+        let compact: Vec<Vec<ExprId>> =
+            model.compact_jacobian.iter().chain(&constraint_grad).cloned().collect();
+        let det = matrix::det(graph, &compact);
         Extension { constraint, constraint_grad, extended_jacobian, det }
     }
 
@@ -177,27 +181,11 @@ const ZERO_TEST_TERMS: usize = 20_000;
 /// non-finite value are left out. Deterministic, so every verdict built on it is reproducible.
 fn zero_test_samples(graph: &Graph, roots: &[ExprId]) -> Vec<Vec<f64>> {
     let tape = crate::tape::Tape::new(graph, roots);
-    // A fixed linear congruential sequence: reproducible pseudo-random values.
-    let mut state: u64 = 0x853c_49e6_748f_ea9b;
-    let mut next = move || {
-        state =
-            state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut out = Vec::with_capacity(ZERO_TEST_SAMPLES);
-    for _ in 0..ZERO_TEST_SAMPLES {
-        let mut bindings = crate::tape::Bindings::new(graph);
-        for &sym in tape.symbols() {
-            if sym != crate::expr::SymbolId::PI {
-                bindings.set(sym, 0.3 + 2.0 * next());
-            }
-        }
-        let v = tape.eval(&bindings);
-        if v.iter().all(|x| x.is_finite()) {
-            out.push(v);
-        }
-    }
-    out
+    crate::tape::Bindings::samples(graph, tape.symbols(), ZERO_TEST_SAMPLES)
+        .iter()
+        .map(|bindings| tape.eval(bindings))
+        .filter(|v| v.iter().all(|x| x.is_finite()))
+        .collect()
 }
 
 /// The m columns of J whose minor J_a the basis Z of r > 1 is built on: the first m, unless
@@ -321,7 +309,8 @@ impl Derivation {
     ) -> Result<Derivation, DerivationError> {
         let r = redundancy(&model)?;
         let (n, m) = (model.dof(), model.task_dim());
-        let mut minors = Minors::new(model.jacobian.clone());
+        // J's minors on the compact form: the same values, far smaller expressions.
+        let mut minors = Minors::new(model.compact_jacobian.clone());
         let (g, g_display) = objective.build(graph, &model, &mut minors)?;
         let grad_g: Vec<ExprId> = model.joints.iter().map(|&q| crate::diff(graph, g, q)).collect();
         let zero = graph.int(0);
@@ -390,7 +379,7 @@ impl Derivation {
     /// for printing. Built on demand: bringing large minors to display form costs far more than
     /// the rest of the derivation (seconds for a planar 7R), and code generation never needs it.
     pub fn det_jjt_display(&self, graph: &mut Graph) -> ExprId {
-        let mut minors = Minors::new(self.model.jacobian.clone());
+        let mut minors = Minors::new(self.model.compact_jacobian.clone());
         objective::manipulability2(graph, &self.model, &mut minors, true)
     }
 

@@ -139,6 +139,16 @@ pub struct TaskModel {
     pub f: Option<Vec<ExprId>>,
     /// The task Jacobian, m rows of n entries.
     pub jacobian: Vec<Vec<ExprId>>,
+    /// A matrix T(q)·J with det T = 1, so with the same maximal minors as J (the same n_J, Z,
+    /// det JJᵀ and, extended by ∂G/∂q, det J_e), written as far smaller expressions: the
+    /// geometric Jacobian with rows in the coordinates of a frame in the middle of the chain
+    /// (T a rotation) and, for a pose, linear rows about a point of the chain rather than the
+    /// tip (T = [[I, [p − p']×], [0, I]]), so that each column involves only the joints
+    /// between its joint and that frame. Of the frames and points, the one whose n_J lowers
+    /// to the cheapest program; for the iiwa 14 it cuts the emitted G from 800 operations to
+    /// 52. The derivation builds its minors on it; J itself is still the task's. Equal to J
+    /// for planar tasks.
+    pub compact_jacobian: Vec<Vec<ExprId>>,
     /// Tip position in the base frame.
     pub position: [ExprId; 3],
     /// Tip orientation in the base frame (rows of the rotation matrix).

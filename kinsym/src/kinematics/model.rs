@@ -16,14 +16,16 @@ use super::transform::{self, Transform, Vec3};
 use super::{Chain, Element, JointKind, KinematicsError, Task, TaskModel};
 use crate::diff::diff;
 use crate::expr::{ExprId, Graph, SymbolId};
+use crate::matrix::Minors;
 
-/// The forward kinematics of a chain at symbolic joint values.
+/// The forward kinematics of a chain at symbolic joint values, in the coordinates of one of
+/// its frames (the base for [`Chain::walk`]).
 struct Walk {
-    /// The tip frame in base coordinates.
+    /// The tip frame.
     tip: Transform,
-    /// Each joint's unit axis in base coordinates.
+    /// Each joint's unit axis.
     axes: Vec<Vec3>,
-    /// Each joint frame's origin in base coordinates.
+    /// The origin of the frame each joint moves in (a point of a revolute joint's axis).
     origins: Vec<Vec3>,
 }
 
@@ -48,9 +50,10 @@ impl Chain {
                 let jacobian = partials(graph, &f, &joints);
                 (Some(f), jacobian)
             }
-            Task::Orientation => (None, geometric(graph, &walk, &kinds)[3..].to_vec()),
-            Task::Pose => (None, geometric(graph, &walk, &kinds)),
+            Task::Orientation => (None, geometric(graph, &walk, &kinds, &position)[3..].to_vec()),
+            Task::Pose => (None, geometric(graph, &walk, &kinds, &position)),
         };
+        let compact_jacobian = self.compact_jacobian(graph, task, &q, &joints, &jacobian);
         Ok(TaskModel {
             task,
             joints,
@@ -59,32 +62,144 @@ impl Chain {
             exact_limits: self.joints().map(|j| j.exact_limits).collect(),
             f,
             jacobian,
+            compact_jacobian,
             position,
             rotation: walk.tip.rotation,
         })
     }
 
-    /// Multiplies the chain out, joint i at `q[i]`.
+    /// Multiplies the chain out, joint i at `q[i]`, in base coordinates.
     fn walk(&self, graph: &mut Graph, q: &[ExprId]) -> Walk {
+        self.walk_from(graph, q, 0)
+    }
+
+    /// [`Self::walk`] in the coordinates of the frame before element `at` (0: the base;
+    /// `elements().len()`: the tip): the elements after it are multiplied out forwards, those
+    /// before it backwards by their inverses, so that each joint's axis and origin involve
+    /// only the joints between it and that frame.
+    fn walk_from(&self, graph: &mut Graph, q: &[ExprId], at: usize) -> Walk {
+        let elements = self.elements();
+        let zero = graph.int(0);
+        // `q` has one entry per joint; a short one leaves the rest at zero.
+        let motion = |graph: &mut Graph, joint: &super::Joint, i: usize| {
+            joint.motion(graph, q.get(i).copied().unwrap_or(zero))
+        };
+        let before = elements[..at].iter().filter(|e| matches!(e, Element::Joint(_))).count();
+        let n = self.dof();
+        let mut axes = vec![[zero; 3]; n];
+        let mut origins = vec![[zero; 3]; n];
         let mut frame = Transform::identity(graph);
-        let mut axes = Vec::with_capacity(q.len());
-        let mut origins = Vec::with_capacity(q.len());
-        let mut q = q.iter().copied();
-        for element in self.elements() {
+        let mut i = before;
+        for element in &elements[at..] {
             match element {
                 Element::Fixed(t) => frame = frame.then(graph, t),
                 Element::Joint(joint) => {
-                    axes.push(frame.rotate(graph, &joint.axis));
-                    origins.push(frame.translation);
-                    // `q` has one entry per joint; a short one leaves the rest at zero.
-                    let zero = graph.int(0);
-                    let qi = q.next().unwrap_or(zero);
-                    let motion = joint.motion(graph, qi);
-                    frame = frame.then(graph, &motion);
+                    axes[i] = frame.rotate(graph, &joint.axis);
+                    origins[i] = frame.translation;
+                    let m = motion(graph, joint, i);
+                    frame = frame.then(graph, &m);
+                    i += 1;
                 }
             }
         }
-        Walk { tip: frame, axes, origins }
+        let tip = frame;
+        let mut frame = Transform::identity(graph);
+        let mut i = before;
+        for element in elements[..at].iter().rev() {
+            let step = match element {
+                Element::Fixed(t) => *t,
+                Element::Joint(joint) => {
+                    i -= 1;
+                    motion(graph, joint, i)
+                }
+            };
+            let inverse = step.inverse(graph);
+            frame = frame.then(graph, &inverse);
+            if let Element::Joint(joint) = element {
+                axes[i] = frame.rotate(graph, &joint.axis);
+                origins[i] = frame.translation;
+            }
+        }
+        Walk { tip, axes, origins }
+    }
+
+    /// [`TaskModel::compact_jacobian`] for `task` (J itself for planar tasks): of the
+    /// geometric Jacobians with rows in the coordinates of a frame of the chain (and, for a
+    /// pose, linear rows about a joint origin, the frame's origin or the tip), the one whose
+    /// first m + 1 columns have the cheapest cross product (n_J for r = 1) as a lowered
+    /// program, among those whose cross product agrees with J's at sample configurations.
+    /// J itself unless a candidate is strictly cheaper; ties go to the first, base before tip.
+    fn compact_jacobian(
+        &self,
+        graph: &mut Graph,
+        task: Task,
+        q: &[ExprId],
+        joints: &[SymbolId],
+        jacobian: &[Vec<ExprId>],
+    ) -> Vec<Vec<ExprId>> {
+        let kinds: Vec<JointKind> = self.joints().map(|j| j.kind).collect();
+        let rows = match task {
+            Task::PlanarPosition | Task::PlanarPose => return jacobian.to_vec(),
+            Task::Position => 0..3,
+            Task::Orientation => 3..6,
+            Task::Pose => 0..6,
+        };
+        let m = rows.len();
+        let n = kinds.len();
+        if n <= m {
+            return jacobian.to_vec();
+        }
+        let roots: Vec<ExprId> = jacobian.iter().flatten().copied().collect();
+        let mut symbols = joints.to_vec();
+        symbols.extend(
+            graph
+                .free_symbols(&roots)
+                .into_iter()
+                .filter(|s| !joints.contains(s) && *s != SymbolId::PI),
+        );
+        let input = crate::lower::Input { name: "q".into(), symbols };
+        let leading: Vec<usize> = (0..=m).collect();
+        // A candidate's cross product of the leading m + 1 columns (n_J for r = 1) and the
+        // operations of its lowered program.
+        let cross = |graph: &mut Graph, candidate: &[Vec<ExprId>]| {
+            let mut minors = Minors::new(candidate.to_vec());
+            let cross = minors.cross(graph, &leading);
+            let program = crate::lower::lower(graph, vec![input.clone()], &cross).ok()?;
+            let c = program.op_count();
+            Some((c.adds + c.muls + c.negs + c.divs, cross))
+        };
+        let Some((cost, reference)) = cross(graph, jacobian) else { return jacobian.to_vec() };
+        // The same values, computed another way, may round differently: where a column is
+        // the cross product of an axis with a long arm nearly along it (a base joint far
+        // below the chain's frame), an axis that is exact in the base frame but rotated in
+        // another loses the arm's length times ε. At a few sample configurations (and
+        // parameter values) a candidate must agree with J's own cross product to 1e-12 of
+        // its norm.
+        let samples = Samples::new(graph, &roots);
+        let expected = samples.values(graph, &reference);
+        let mut best = (cost, jacobian.to_vec());
+        // The frames before each element (the base and each joint's frame among them) and
+        // the tip.
+        for at in 0..=self.elements().len() {
+            let walk = self.walk_from(graph, q, at);
+            // Reference points of the linear rows: for a pose any point will do (the tip, the
+            // frame's own origin, each joint's origin); a position task keeps the tip.
+            let mut points = vec![walk.tip.translation];
+            if task == Task::Pose {
+                points.push([graph.int(0); 3]);
+                points.extend(walk.origins.iter().copied());
+            }
+            points.dedup();
+            for point in points {
+                let full = geometric(graph, &walk, &kinds, &point);
+                let candidate = full[rows.clone()].to_vec();
+                let Some((c, values)) = cross(graph, &candidate) else { continue };
+                if c < best.0 && samples.agree(&samples.values(graph, &values), &expected) {
+                    best = (c, candidate);
+                }
+            }
+        }
+        best.1
     }
 
     /// f for a planar task: (x, y) of the tip, and its angle about z for `PlanarPose`.
@@ -123,15 +238,50 @@ fn partials(graph: &mut Graph, f: &[ExprId], q: &[SymbolId]) -> Vec<Vec<ExprId>>
     f.iter().map(|&fi| q.iter().map(|&qj| diff(graph, fi, qj)).collect()).collect()
 }
 
-/// The geometric Jacobian (6 rows: linear velocity of the tip origin, then angular velocity,
-/// both in base coordinates).
-fn geometric(graph: &mut Graph, walk: &Walk, kinds: &[JointKind]) -> Vec<Vec<ExprId>> {
+/// Sample points of a model's symbols ([`crate::tape::Bindings::samples`]), at which
+/// [`Chain::compact_jacobian`] compares candidates' values.
+struct Samples(Vec<crate::tape::Bindings>);
+
+impl Samples {
+    const COUNT: usize = 4;
+
+    fn new(graph: &Graph, roots: &[ExprId]) -> Samples {
+        Samples(crate::tape::Bindings::samples(graph, &graph.free_symbols(roots), Self::COUNT))
+    }
+
+    /// `values` at each sample.
+    fn values(&self, graph: &Graph, values: &[ExprId]) -> Vec<Vec<f64>> {
+        let tape = crate::tape::Tape::new(graph, values);
+        self.0.iter().map(|b| tape.eval(b)).collect()
+    }
+
+    /// Whether `got` is within 1e-12 of `expected`'s norm at every sample where `expected` is
+    /// finite and not zero, and finite wherever `expected` is.
+    fn agree(&self, got: &[Vec<f64>], expected: &[Vec<f64>]) -> bool {
+        got.iter().zip(expected).all(|(g, e)| {
+            let norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return true;
+            }
+            g.iter().zip(e).all(|(a, b)| (a - b).abs() <= 1e-12 * norm)
+        })
+    }
+}
+
+/// The geometric Jacobian (6 rows: linear velocity of the point `point`, then angular
+/// velocity, both in the walk's coordinates; the task's is about the tip in base coordinates).
+fn geometric(
+    graph: &mut Graph,
+    walk: &Walk,
+    kinds: &[JointKind],
+    point: &Vec3,
+) -> Vec<Vec<ExprId>> {
     let zero = graph.int(0);
     let mut rows = (0..6).map(|_| Vec::with_capacity(kinds.len())).collect::<Vec<_>>();
     for ((axis, origin), kind) in walk.axes.iter().zip(&walk.origins).zip(kinds) {
         let (linear, angular) = match kind {
             JointKind::Revolute => {
-                let arm = transform::sub(graph, &walk.tip.translation, origin);
+                let arm = transform::sub(graph, point, origin);
                 (transform::cross(graph, axis, &arm), *axis)
             }
             JointKind::Prismatic => (*axis, [zero; 3]),
@@ -240,6 +390,58 @@ mod tests {
             roots.extend(m.position);
             roots.extend(m.rotation.iter().flatten());
             assert!(g.dag_size(&roots) < bound, "{name} {task:?}: {}", g.dag_size(&roots));
+        }
+    }
+
+    /// Every m×m minor of the compact Jacobian equals J's, both evaluated at random
+    /// configurations and their determinants taken numerically by nalgebra's LU (not by the
+    /// symbolic minors the choice compared), to 1e-12 of Hadamard's bound, for the pose,
+    /// position and orientation tasks of two 7-joint presets; the compact rows are not J's for
+    /// the pose and position tasks (so the check is not vacuous), and for the iiwa's pose n_J lowers to less than a third
+    /// of the operations (seen: 52 against 800 for G on the iiwa 14 URDF).
+    #[test]
+    fn the_compact_jacobian_has_the_minors_of_j_in_fewer_operations() {
+        for name in ["iiwa7", "puma7"] {
+            for task in [Task::Pose, Task::Position, Task::Orientation] {
+                let mut g = Graph::new();
+                let (chain, _) = Chain::preset(&mut g, name).unwrap();
+                let model = chain.model(&mut g, task).unwrap();
+                let (m, n) = (model.task_dim(), model.dof());
+                // (An orientation's rows rotated into another frame are not cheaper on the
+                // PUMA, whose J then stays as it is.)
+                if task != Task::Orientation {
+                    assert_ne!(model.compact_jacobian, model.jacobian, "{name} {task:?}");
+                }
+                let compact: Vec<ExprId> =
+                    model.compact_jacobian.iter().flatten().copied().collect();
+                let mut rng = Rng::new(11);
+                for _ in 0..10 {
+                    let q = rng.config(n);
+                    let j = jacobian(&g, &model, &q, &[]);
+                    let c = crate::kinematics::testkit::eval_at(&g, &model, &compact, &q, &[]);
+                    for cols in crate::objective::subsets(n, m) {
+                        let a = nalgebra::DMatrix::from_fn(m, m, |i, k| j[i][cols[k]]);
+                        let b = nalgebra::DMatrix::from_fn(m, m, |i, k| c[i * n + cols[k]]);
+                        let bound: f64 = a.row_iter().map(|row| row.norm()).product();
+                        let gap = (a.determinant() - b.determinant()).abs();
+                        assert!(gap <= 1e-12 * bound, "{name} {task:?} {cols:?} at {q:?}: {gap:e}");
+                    }
+                }
+                if name == "iiwa7" && task == Task::Pose {
+                    let ops = |g: &mut Graph, rows: &[Vec<ExprId>]| {
+                        let mut minors = Minors::new(rows.to_vec());
+                        let all: Vec<usize> = (0..n).collect();
+                        let cross = minors.cross(g, &all);
+                        let input =
+                            crate::lower::Input { name: "q".into(), symbols: model.joints.clone() };
+                        let c = crate::lower::lower(g, vec![input], &cross).unwrap().op_count();
+                        c.adds + c.muls + c.negs + c.divs
+                    };
+                    let (full, small) =
+                        (ops(&mut g, &model.jacobian), ops(&mut g, &model.compact_jacobian));
+                    assert!(3 * small < full, "n_J: {small} operations against {full}");
+                }
+            }
         }
     }
 

@@ -136,6 +136,15 @@ impl Transform {
         Transform::translation(graph, xyz).then(graph, &rotation)
     }
 
+    /// The inverse `x ↦ Rᵀ·x − Rᵀ·t`.
+    pub fn inverse(&self, graph: &mut Graph) -> Transform {
+        let rotation = [0, 1, 2].map(|i| [0, 1, 2].map(|j| self.rotation[j][i]));
+        let zero = graph.int(0);
+        let transposed = Transform { rotation, translation: [zero; 3] };
+        let moved = transposed.rotate(graph, &self.translation);
+        Transform { rotation, translation: moved.map(|v| graph.neg(v)) }
+    }
+
     /// `R·v`.
     pub fn rotate(&self, graph: &mut Graph, v: &Vec3) -> Vec3 {
         self.rotation.map(|row| {
