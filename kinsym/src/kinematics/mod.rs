@@ -145,9 +145,12 @@ pub struct TaskModel {
     /// (T a rotation) and, for a pose, linear rows about a point of the chain rather than the
     /// tip (T = [[I, [p − p']×], [0, I]]), so that each column involves only the joints
     /// between its joint and that frame. Of the frames and points, the one whose n_J lowers
-    /// to the cheapest program; for the iiwa 14 it cuts the emitted G from 800 operations to
-    /// 52. The derivation builds its minors on it; J itself is still the task's. Equal to J
-    /// for planar tasks.
+    /// to the cheapest program (and agrees with J's at sample points); for the iiwa 14 it cuts
+    /// the emitted G from 800 operations to 52 with `joint_centering` and from 2 744 to 170
+    /// with `manipulability2`. The derivation builds its minors on it; J itself is still the
+    /// task's. Equal to J for planar tasks, without redundancy, and where no candidate is
+    /// cheaper. It is computed from the chain with J: a model whose `jacobian` is edited by
+    /// hand must set it too (to J itself, if nothing better is known).
     pub compact_jacobian: Vec<Vec<ExprId>>,
     /// Tip position in the base frame.
     pub position: [ExprId; 3],

@@ -11,6 +11,10 @@
 //! A task with m ≥ n is modelled (the derivation reports the missing redundancy); a task the
 //! chain cannot perform (planar tasks on a chain that does not move in the base xy plane) is
 //! an error.
+//!
+//! For spatial tasks the model also carries J's compact form ([`TaskModel::compact_jacobian`]),
+//! from walks that start at other frames of the chain (`Chain::walk_from`), on which the
+//! derivation takes its minors.
 
 use super::transform::{self, Transform, Vec3};
 use super::{Chain, Element, JointKind, KinematicsError, Task, TaskModel};
@@ -123,12 +127,19 @@ impl Chain {
         Walk { tip, axes, origins }
     }
 
-    /// [`TaskModel::compact_jacobian`] for `task` (J itself for planar tasks): of the
-    /// geometric Jacobians with rows in the coordinates of a frame of the chain (and, for a
-    /// pose, linear rows about a joint origin, the frame's origin or the tip), the one whose
-    /// first m + 1 columns have the cheapest cross product (n_J for r = 1) as a lowered
-    /// program, among those whose cross product agrees with J's at sample configurations.
-    /// J itself unless a candidate is strictly cheaper; ties go to the first, base before tip.
+    /// [`TaskModel::compact_jacobian`] for `task` (J itself for planar tasks, without
+    /// redundancy, or beyond [`SEARCH_MAX_JOINTS`]): of the geometric Jacobians with rows in
+    /// the coordinates of a frame of the chain (any frame, base and tip included; for a pose,
+    /// linear rows about the tip, the frame's origin or the first joint's origin), the one
+    /// whose first m + 1 columns have the cheapest cross product (n_J for r = 1; for r > 1 a
+    /// proxy for the columns of Z, which may be built on other columns) as a lowered program,
+    /// among those whose cross product agrees with J's at sample configurations. J itself
+    /// unless a candidate is strictly cheaper; ties go to the first, base before tip.
+    ///
+    /// The agreement test is conservative: its reference is J's own cross product in f64, so
+    /// where J's form is the one that rounds (a base far from the arm), an accurate candidate
+    /// is refused and J kept; `emit::choice`'s scaled-iiwa test shows a candidate it must
+    /// refuse.
     fn compact_jacobian(
         &self,
         graph: &mut Graph,
@@ -146,7 +157,7 @@ impl Chain {
         };
         let m = rows.len();
         let n = kinds.len();
-        if n <= m {
+        if n <= m || n > SEARCH_MAX_JOINTS {
             return jacobian.to_vec();
         }
         let roots: Vec<ExprId> = jacobian.iter().flatten().copied().collect();
@@ -182,12 +193,14 @@ impl Chain {
         // the tip.
         for at in 0..=self.elements().len() {
             let walk = self.walk_from(graph, q, at);
-            // Reference points of the linear rows: for a pose any point will do (the tip, the
-            // frame's own origin, each joint's origin); a position task keeps the tip.
+            // Reference points of the linear rows: for a pose any point will do; the tip, the
+            // frame's own origin and the first joint's origin are tried (on the iiwa 14, the
+            // Panda, the iiwa7 and the PUMA presets every joint's origin was tried too, and
+            // one of these three was the cheapest); a position task keeps the tip.
             let mut points = vec![walk.tip.translation];
             if task == Task::Pose {
                 points.push([graph.int(0); 3]);
-                points.extend(walk.origins.iter().copied());
+                points.push(walk.origins[0]);
             }
             points.dedup();
             for point in points {
@@ -238,6 +251,10 @@ fn partials(graph: &mut Graph, f: &[ExprId], q: &[SymbolId]) -> Vec<Vec<ExprId>>
     f.iter().map(|&fi| q.iter().map(|&qj| diff(graph, fi, qj)).collect()).collect()
 }
 
+/// Chains with more joints keep J as its own compact form: no derivation is made beyond the
+/// derivation's `MAX_JOINTS` (20), and the search would cost seconds there.
+const SEARCH_MAX_JOINTS: usize = 20;
+
 /// Sample points of a model's symbols ([`crate::tape::Bindings::samples`]), at which
 /// [`Chain::compact_jacobian`] compares candidates' values.
 struct Samples(Vec<crate::tape::Bindings>);
@@ -255,8 +272,8 @@ impl Samples {
         self.0.iter().map(|b| tape.eval(b)).collect()
     }
 
-    /// Whether `got` is within 1e-12 of `expected`'s norm at every sample where `expected` is
-    /// finite and not zero, and finite wherever `expected` is.
+    /// Whether `got` is within 1e-12 of `expected`'s norm at every sample where that norm is
+    /// finite and not zero (so also finite there).
     fn agree(&self, got: &[Vec<f64>], expected: &[Vec<f64>]) -> bool {
         got.iter().zip(expected).all(|(g, e)| {
             let norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -396,15 +413,45 @@ mod tests {
     /// Every m×m minor of the compact Jacobian equals J's, both evaluated at random
     /// configurations and their determinants taken numerically by nalgebra's LU (not by the
     /// symbolic minors the choice compared), to 1e-12 of Hadamard's bound, for the pose,
-    /// position and orientation tasks of two 7-joint presets; the compact rows are not J's for
-    /// the pose and position tasks (so the check is not vacuous), and for the iiwa's pose n_J lowers to less than a third
-    /// of the operations (seen: 52 against 800 for G on the iiwa 14 URDF).
+    /// position and orientation tasks of two 7-joint presets and of a modified-DH chain with a
+    /// prismatic joint and a symbolic length; the compact rows are not J's for the pose and
+    /// position tasks (so the check is not vacuous), and for the iiwa7's pose n_J lowers to
+    /// less than a third of the operations (seen: 77 against 796).
     #[test]
     fn the_compact_jacobian_has_the_minors_of_j_in_fewer_operations() {
-        for name in ["iiwa7", "puma7"] {
+        // Craig's convention puts a fixed transform before each joint; a prismatic joint and a
+        // symbolic length (bound to 0.7 when evaluated) exercise the other paths of the walk.
+        const MIXED: &str = r#"
+convention = "modified-dh"
+[[joint]]
+d = 0.3
+[[joint]]
+alpha = "-pi/2"
+[[joint]]
+kind = "prismatic"
+alpha = "pi/2"
+a = 0.1
+[[joint]]
+alpha = "-pi/2"
+d = "l"
+[[joint]]
+alpha = "pi/2"
+a = 0.05
+[[joint]]
+alpha = "-pi/2"
+d = 0.2
+[[joint]]
+alpha = "pi/2"
+"#;
+        for name in ["iiwa7", "puma7", "mixed"] {
             for task in [Task::Pose, Task::Position, Task::Orientation] {
                 let mut g = Graph::new();
-                let (chain, _) = Chain::preset(&mut g, name).unwrap();
+                let chain = if name == "mixed" {
+                    Chain::from_toml_str(&mut g, MIXED, "mixed.toml").unwrap()
+                } else {
+                    Chain::preset(&mut g, name).unwrap().0
+                };
+                let params: &[(&str, f64)] = &[("l", 0.7)];
                 let model = chain.model(&mut g, task).unwrap();
                 let (m, n) = (model.task_dim(), model.dof());
                 // (An orientation's rows rotated into another frame are not cheaper on the
@@ -417,8 +464,8 @@ mod tests {
                 let mut rng = Rng::new(11);
                 for _ in 0..10 {
                     let q = rng.config(n);
-                    let j = jacobian(&g, &model, &q, &[]);
-                    let c = crate::kinematics::testkit::eval_at(&g, &model, &compact, &q, &[]);
+                    let j = jacobian(&g, &model, &q, params);
+                    let c = crate::kinematics::testkit::eval_at(&g, &model, &compact, &q, params);
                     for cols in crate::objective::subsets(n, m) {
                         let a = nalgebra::DMatrix::from_fn(m, m, |i, k| j[i][cols[k]]);
                         let b = nalgebra::DMatrix::from_fn(m, m, |i, k| c[i * n + cols[k]]);
