@@ -91,6 +91,58 @@ fn derive_json_quantities(args: &[&str]) -> (Value, Vec<(String, String)>) {
     (v, quantities)
 }
 
+/// `kinsym derive` prints J's compact form J̃ for a spatial arm, and what it prints is right:
+/// it is not J, and at two configurations the printed J̃ and the printed J, parsed back and evaluated, have
+/// the same maximal minors (determinants by nalgebra's LU), and those are the printed n_J's
+/// components up to the sign (−1)^(i+1) — all to 1e-12 of the minors' size.
+#[test]
+fn derive_prints_the_compact_jacobian_with_the_minors_of_j() {
+    let (_, quantities) =
+        derive_json_quantities(&["--robot", "iiwa7", "--objective", "joint_centering"]);
+    let mut g = kinsym::Graph::new();
+    let digits = ['₁', '₂', '₃', '₄', '₅', '₆', '₇'];
+    let mut parsed = |name: String| -> kinsym::ExprId {
+        let (_, text) = quantities
+            .iter()
+            .find(|(n, _)| *n == name)
+            .unwrap_or_else(|| panic!("{name} is not printed"));
+        kinsym::parse::parse(&mut g, text).unwrap()
+    };
+    let mut matrix = |prefix: &str| -> Vec<Vec<kinsym::ExprId>> {
+        (0..6)
+            .map(|i| {
+                (0..7).map(|j| parsed(format!("{prefix}{}{}", digits[i], digits[j]))).collect()
+            })
+            .collect()
+    };
+    let (j, compact) = (matrix("J"), matrix("J̃"));
+    // Not J printed twice: its expressions differ (each column involves fewer joints).
+    assert_ne!(j, compact);
+    let n_j: Vec<kinsym::ExprId> = (0..7).map(|i| parsed(format!("n_J{}", digits[i]))).collect();
+    for q in [[0.3, 0.7, -0.4, 1.2, -0.8, 0.5, 0.1], [-1.1, 0.2, 2.0, -0.6, 0.9, -1.7, 0.4]] {
+        let at: Vec<(String, f64)> = (1..=7).map(|i| (format!("q{i}"), q[i - 1])).collect();
+        let at: Vec<(&str, f64)> = at.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let value = |e: kinsym::ExprId| kinsym::tape::evaluate(&g, e, &at).unwrap();
+        let numeric = |m: &[Vec<kinsym::ExprId>]| -> Vec<Vec<f64>> {
+            m.iter().map(|row| row.iter().map(|&e| value(e)).collect()).collect()
+        };
+        let (j, compact) = (numeric(&j), numeric(&compact));
+        for (i, &component) in n_j.iter().enumerate() {
+            let minor = |m: &[Vec<f64>]| {
+                let cols: Vec<usize> = (0..7).filter(|&c| c != i).collect();
+                kinsym::nalgebra::DMatrix::from_fn(6, 6, |r, c| m[r][cols[c]]).determinant()
+            };
+            let (a, b) = (minor(&j), minor(&compact));
+            let n = value(component) * if i % 2 == 0 { 1.0 } else { -1.0 };
+            let size = a.abs().max(1e-3);
+            assert!(
+                (a - b).abs() <= 1e-12 * size && (a - n).abs() <= 1e-12 * size,
+                "column {i} at {q:?}: J {a}, J̃ {b}, n_J {n}"
+            );
+        }
+    }
+}
+
 #[test]
 fn derive_applies_param_values() {
     // The symbolic robot with r1 = 2, r2 = 0.8 against the robot with those lengths written

@@ -139,6 +139,13 @@ fn kinematics_sections(rows: &mut Rows, d: &Derivation, out: &mut Vec<Section>) 
     }
     let j_rows = rows.matrix("J", "J", &d.model.jacobian);
     out.push(Section { title: "task Jacobian J (m×n)".into(), rows: j_rows });
+    if d.model.compact_jacobian != d.model.jacobian {
+        let c_rows = rows.matrix("J̃", "\\tilde{J}", &d.model.compact_jacobian);
+        out.push(Section {
+            title: "J's compact form J̃ = T(q)·J, det T = 1: rows in a frame of the chain, linear rows about a point of it; the same maximal minors as J, on which n_J, det JJᵀ, G, ∂G/∂q and det J_e are built".into(),
+            rows: c_rows,
+        });
+    }
 }
 
 /// The null-space vector n_J (r = 1) or the basis Z (r > 1), with how it is built.
