@@ -160,8 +160,8 @@ impl Objective {
 
     /// Builds g for a robot: returns `(g, display)`, where `display` is an equal expression in
     /// the compact form a reader expects (`manipulability2` stays a sum of squared minors
-    /// instead of being expanded). `minors` is the table of J's minors (on its compact form), shared with the
-    /// derivation.
+    /// instead of being expanded). `minors` is the table of J's minors (on its compact form),
+    /// shared with the derivation.
     pub fn build(
         &self,
         graph: &mut Graph,

@@ -194,8 +194,9 @@ fn zero_test_samples(graph: &Graph, roots: &[ExprId]) -> Vec<Vec<f64>> {
 /// `None` if every maximal minor vanishes identically: J has rank below m everywhere.
 ///
 /// A minor is nonzero when at one sample it exceeds [`ZERO_TEST_RATIO`] times its Hadamard
-/// bound Π‖row of J's compact form on those columns‖ (evaluated numerically); the first m columns are declared
-/// zero only by the exact normal form when it is small enough, and by the samples otherwise.
+/// bound Π‖row of J's compact form on those columns‖ (evaluated numerically); the first m
+/// columns are declared zero only by the exact normal form when it is small enough, and by the
+/// samples otherwise.
 fn basis_columns(graph: &mut Graph, minors: &mut Minors, m: usize, n: usize) -> Option<Vec<usize>> {
     // Numeric minors of J at the samples: nothing enters the graph unless the exact check runs.
     let jacobian: Vec<ExprId> = minors.rows().iter().flatten().copied().collect();

@@ -176,8 +176,7 @@ impl Chain {
             let mut minors = Minors::new(candidate.to_vec());
             let cross = minors.cross(graph, &leading);
             let program = crate::lower::lower(graph, vec![input.clone()], &cross).ok()?;
-            let c = program.op_count();
-            Some((c.adds + c.muls + c.negs + c.divs, cross))
+            Some((program.op_count().arithmetic(), cross))
         };
         let Some((cost, reference)) = cross(graph, jacobian) else { return jacobian.to_vec() };
         // The same values, computed another way, may round differently: where a column is
@@ -481,8 +480,7 @@ alpha = "pi/2"
                         let cross = minors.cross(g, &all);
                         let input =
                             crate::lower::Input { name: "q".into(), symbols: model.joints.clone() };
-                        let c = crate::lower::lower(g, vec![input], &cross).unwrap().op_count();
-                        c.adds + c.muls + c.negs + c.divs
+                        crate::lower::lower(g, vec![input], &cross).unwrap().op_count().arithmetic()
                     };
                     let (full, small) =
                         (ops(&mut g, &model.jacobian), ops(&mut g, &model.compact_jacobian));

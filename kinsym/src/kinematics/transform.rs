@@ -136,7 +136,7 @@ impl Transform {
         Transform::translation(graph, xyz).then(graph, &rotation)
     }
 
-    /// The inverse `x ↦ Rᵀ·x − Rᵀ·t`.
+    /// The inverse `x ↦ Rᵀ·x − Rᵀ·t` (R is a rotation, so Rᵀ is its inverse).
     pub fn inverse(&self, graph: &mut Graph) -> Transform {
         let rotation = [0, 1, 2].map(|i| [0, 1, 2].map(|j| self.rotation[j][i]));
         let zero = graph.int(0);
