@@ -7,9 +7,10 @@
 //! - it compiles without a warning as C99 (`-std=c99 -Wall -Wextra -Wpedantic -Werror`) and as
 //!   C++17 (`-Wall -Wextra -Werror`);
 //! - every kernel of it (q̇, det J_e, Hadamard's bound, the guard, J, J_e, g, G, f) agrees with
-//!   the compiled Rust kernel in the same precision at 1 000 random configurations: to 1e-13
-//!   relative in double precision (both print one program; only libm's sin and cos differ, by
-//!   an ulp);
+//!   the compiled Rust kernel in the same precision at 1 000 random configurations: exactly in
+//!   double precision (both print one program, and the header's `kinsym_sin_cos` is
+//!   `kinsym::angle::sin_cos` operation for operation; compiled without fused multiply-adds),
+//!   in single precision within u·cond(J_e) (libm's `sinf` and `cosf` against Rust's);
 //! - `PREFIX_solve` returns the status that matches the Rust `Solver`'s answer (and
 //!   `PREFIX_INVALID_INPUT` for a NaN in q);
 //! - for the double-precision specs, the `float` header's q̇ agrees with the double kernel
@@ -119,9 +120,12 @@ fn build(name: &str, headers: &[(String, &str, String)], s: Shape) -> PathBuf {
     std::fs::write(dir.join("main.c"), main).unwrap();
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     // -O1: the large headers (a 7-joint pose solver has thousands of values per kernel) compile
-    // in seconds; the arithmetic is IEEE at every level (no -ffast-math).
+    // in seconds; the arithmetic is IEEE at every level (no -ffast-math), and no multiply-add
+    // is fused (-ffp-contract=off; gcc fuses by default where the target has FMA), so that the
+    // double header computes what the Rust kernels do, operation for operation.
     let c = Command::new(&cc)
-        .args(["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "main.c"])
+        .args(["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1"])
+        .args(["-ffp-contract=off", "main.c"])
         .args(["-lm", "-o", "harness"])
         .current_dir(&dir)
         .output()
@@ -285,6 +289,16 @@ fn check(name: &str, built: &str, rows: impl Fn(&Vec<f64>) -> Row, s: Shape) {
             // q̇ and ‖Ĵ_e⁻¹‖_F² (the guard's third value) are as sensitive as J_e is ill
             // conditioned.
             let conditioned = i < s.n || i == s.n + 4;
+            // In double precision the same program with the same sine and cosine (the header's
+            // kinsym_sin_cos is kinsym::angle::sin_cos operation for operation), printed to 17
+            // digits: the same value, however ill-conditioned J_e is.
+            if spec.float == Float::F64 {
+                assert!(
+                    a == b || (a.is_nan() && b.is_nan()),
+                    "{name}: value {i} at {v:?}: C {a:e} vs Rust {b:e} differ in double precision"
+                );
+                continue;
+            }
             if conditioned && !regular {
                 continue;
             }
@@ -293,13 +307,10 @@ fn check(name: &str, built: &str, rows: impl Fn(&Vec<f64>) -> Row, s: Shape) {
             } else {
                 b.abs().max(1.0)
             };
-            // The same program in the same precision: only sin and cos (two libms) may differ,
-            // by an ulp, which the conditioned values amplify by up to cond(J_e).
+            // In single precision only sinf and cosf (two libms) may differ, by an ulp, which the
+            // conditioned values amplify by up to cond(J_e).
             let amplification = if conditioned { kappa.max(1.0) } else { 1.0 };
-            let tolerance = match spec.float {
-                Float::F64 => (1e-13f64).max(1e-15 * amplification),
-                Float::F32 => F32_BOUND * U32 * amplification,
-            };
+            let tolerance = F32_BOUND * U32 * amplification;
             assert!(
                 (a - b).abs() <= tolerance * scale,
                 "{name}: value {i} at {v:?}: C {a} vs Rust {b} (cond J_e = {kappa:.3e})"

@@ -1,10 +1,12 @@
-//! A straight-line [`Program`] as C99 (issue 18, in progress): one `const double` per
-//! instruction, no branches, `sin` and `cos` of the same angle on adjacent lines (so that gcc
-//! and clang at -O2 fuse them into one `sincos` call), constants as the shortest decimal that
-//! reads back to the same `double`.
+//! A straight-line [`Program`] as C99: one `const double` per instruction, no branches; in
+//! double precision every sine and cosine from the header's `kinsym_sin_cos`, operation for
+//! operation the Rust kernels' [`crate::angle::sin_cos`], in single precision `sinf` and `cosf`
+//! of the same angle on adjacent lines (so that gcc and clang at -O2 fuse them into one
+//! `sincosf` call); constants as the shortest decimal that reads back to the same value.
 //!
 //! [`header`] writes the kernels of a solver as one self-contained header: include guard,
-//! `#include <math.h>` only, `static inline` functions over caller-owned arrays.
+//! `#include <math.h>` (and `<stdint.h>`, `<string.h>` for `kinsym_sin_cos`'s bits) only,
+//! `static inline` functions over caller-owned arrays.
 
 use std::fmt::Write as _;
 
@@ -102,10 +104,25 @@ pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<Stri
             Instr::Input { .. } | Instr::Cos => {}
         }
     }
+    // In double precision a sine and cosine come from the header's `kinsym_sin_cos`, as the
+    // Rust kernels' from `kinsym::angle`: `pending` is its result's name, read by the `Cos`.
+    let own = fl == Float::F64;
     let mut pending_angle: Option<String> = None;
     for (i, instr) in p.instrs.iter().enumerate() {
+        if let (true, Instr::SinCos(a)) = (own, instr) {
+            if live[i] || live.get(i + 1) == Some(&true) {
+                let a = operand(a, &names);
+                let pair = match a.chars().all(|c| c.is_ascii_alphanumeric()) {
+                    // Program names and tK have no underscore: `q1_sc` is free.
+                    true => format!("{a}_sc"),
+                    false => taken.fresh(None),
+                };
+                let _ = writeln!(out, "    const kinsym_sin_cos_t {pair} = kinsym_sin_cos({a});");
+                pending_angle = Some(pair);
+            }
+        }
         if !live[i] {
-            if let Instr::SinCos(a) = instr {
+            if let (false, Instr::SinCos(a)) = (own, instr) {
                 pending_angle = Some(operand(a, &names));
             }
             names.push(String::new());
@@ -114,6 +131,10 @@ pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<Stri
         let name = taken.fresh(p.names.get(i).and_then(Option::as_ref));
         let value = match instr {
             Instr::Input { array, index } => format!("{}[{index}]", inputs[*array]),
+            Instr::SinCos(_) if own => {
+                format!("{}.s", pending_angle.clone().unwrap_or_default())
+            }
+            Instr::Cos if own => format!("{}.c", pending_angle.take().unwrap_or_default()),
             Instr::SinCos(a) => {
                 let a = operand(a, &names);
                 pending_angle = Some(a.clone());
@@ -147,6 +168,74 @@ pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<Stri
     }
     let outputs = p.outputs.iter().map(|o| operand(o, &names)).collect();
     (out, outputs)
+}
+
+/// The C of `kinsym_sin_cos`, operation for operation [`crate::angle::sin_cos`] (with its
+/// constants as the shortest decimals that read back to them), so that the double-precision
+/// header agrees with the Rust kernels bit for bit where the C compiler does not fuse
+/// multiply-adds. Guarded, so that several headers can be included in one file.
+fn sin_cos_function() -> String {
+    use crate::angle::{COS_SERIES, P1, P2, P3, SHIFT, SIN_COS_LIMIT, SIN_SERIES};
+    let l = |v: f64| literal(v, Float::F64);
+    // s0 + z * (s1 + z * (… + z * sN)), as Rust's nesting writes it.
+    let horner = |c: &[f64]| {
+        let mut text = l(c[c.len() - 1]);
+        for &v in c[..c.len() - 1].iter().rev() {
+            text = format!("{} + z * ({text})", l(v));
+        }
+        text
+    };
+    format!(
+        "#ifndef KINSYM_SIN_COS\n\
+         #define KINSYM_SIN_COS\n\
+         /* sin x and cos x (.s, .c), within an ulp of the exact values: operation for operation\n \
+         * kinsym::angle::sin_cos, which the Rust kernels call, so that the two agree bit for bit\n \
+         * (without fused multiply-adds). x = k pi/2 + r, |r| <= pi/4, with pi/2 in three parts\n \
+         * (Cody and Waite); the Taylor series of sin and cos at r; k mod 4 picks the quadrant by\n \
+         * selecting and flipping bits. Beyond |x| < {limit} (and for NaN and infinities) libm's\n \
+         * sin and cos: the one test, taken by no joint angle a robot reaches. */\n\
+         typedef struct {{ double s; double c; }} kinsym_sin_cos_t;\n\
+         static inline kinsym_sin_cos_t kinsym_sin_cos(double x) {{\n\
+         \x20   kinsym_sin_cos_t r;\n\
+         \x20   if (!(fabs(x) < {limit})) {{\n\
+         \x20       r.s = sin(x);\n\
+         \x20       r.c = cos(x);\n\
+         \x20       return r;\n\
+         \x20   }}\n\
+         \x20   const double shifted = x * {two_over_pi} + {shift};\n\
+         \x20   const double k = shifted - {shift};\n\
+         \x20   const double a = x - k * {p1};\n\
+         \x20   const double b = k * {p2};\n\
+         \x20   const double hi = a - b;\n\
+         \x20   const double lo = ((a - hi) - b) - k * {p3};\n\
+         \x20   const double z = hi * hi;\n\
+         \x20   const double ps = {ps};\n\
+         \x20   const double pc = {pc};\n\
+         \x20   const double sn = hi + (hi * z * ps + lo * (1.0 - 0.5 * z));\n\
+         \x20   const double h = 0.5 * z;\n\
+         \x20   const double w = 1.0 - h;\n\
+         \x20   const double cs = w + (((1.0 - w) - h) + (z * z * pc - lo * hi));\n\
+         \x20   uint64_t bits, sb, cb;\n\
+         \x20   memcpy(&bits, &shifted, sizeof bits);\n\
+         \x20   memcpy(&sb, &sn, sizeof sb);\n\
+         \x20   memcpy(&cb, &cs, sizeof cb);\n\
+         \x20   const uint64_t swap = (uint64_t)0 - (bits & 1u);\n\
+         \x20   const uint64_t sr = ((sb & ~swap) | (cb & swap)) ^ ((bits & 2u) << 62);\n\
+         \x20   const uint64_t cr = ((cb & ~swap) | (sb & swap)) ^ (((bits + 1u) & 2u) << 62);\n\
+         \x20   memcpy(&r.s, &sr, sizeof sr);\n\
+         \x20   memcpy(&r.c, &cr, sizeof cr);\n\
+         \x20   return r;\n\
+         }}\n\
+         #endif\n",
+        limit = l(SIN_COS_LIMIT),
+        two_over_pi = l(std::f64::consts::FRAC_2_PI),
+        shift = l(SHIFT),
+        p1 = l(P1),
+        p2 = l(P2),
+        p3 = l(P3),
+        ps = horner(&SIN_SERIES),
+        pc = horner(&COS_SERIES),
+    )
 }
 
 /// How a kernel writes output i (its C expression given) into its out-parameter.
@@ -198,16 +287,26 @@ pub fn header(d: &Derivation, k: &Kernels, prefix: &str, fl: Float) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "/* @generated by kinsym {}. Do not edit.", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(s, " * {summary}");
+    let trig = match fl {
+        Float::F64 => "sin and cos come from kinsym_sin_cos below, the Rust kernels' own",
+        Float::F32 => {
+            "sin and cos of one angle are adjacent, so that gcc and clang at -O2 call\n \
+             * sincosf once for both"
+        }
+    };
     let _ = writeln!(
         s,
         " * C99 (and C++), in {ty}: static inline functions over caller-owned arrays, no\n \
-         * allocation, no global state, no branch in the kernels. sin and cos of one angle are\n \
-         * adjacent, so that gcc and clang at -O2 call sincos{} once for both. Compile with\n \
+         * allocation, no global state, no branch in the kernels. {trig}. Compile with\n \
          * -fno-math-errno to keep sqrt a bare instruction (without, gcc adds a test and a\n \
-         * never-taken call to set errno). */",
-        if fl == Float::F32 { "f" } else { "" }
+         * never-taken call to set errno). */"
     );
-    let _ = writeln!(s, "#ifndef {guard}\n#define {guard}\n\n#include <math.h>\n");
+    let _ = writeln!(s, "#ifndef {guard}\n#define {guard}\n\n#include <math.h>");
+    if fl == Float::F64 {
+        s.push_str("#include <stdint.h>\n#include <string.h>\n\n");
+        s.push_str(&sin_cos_function());
+    }
+    s.push('\n');
     let _ = writeln!(s, "/* The number of joints n. */\n#define {upper}_DOF {n}");
     let _ = writeln!(s, "/* The task dimension m. */\n#define {upper}_TASK_DIM {m}\n");
     let qdot_sig = |extra: &str| {
@@ -431,8 +530,9 @@ mod tests {
         assert_eq!(read, std::f32::consts::PI, "{pi}");
     }
 
-    /// Only values something reads are written (C warns of an unused `const`), and a sine and
-    /// cosine of one angle sit on adjacent lines, for the compiler to fuse into `sincos`. (The
+    /// Only values something reads are written (C warns of an unused `const`); in double
+    /// precision each angle's sine and cosine come from one `kinsym_sin_cos`, in single
+    /// precision they sit on adjacent lines, for the compiler to fuse into `sincosf`. (The
     /// headers are compiled and run against the Rust kernels in the root package's
     /// `tests/c_header.rs`.)
     #[test]
@@ -445,7 +545,12 @@ mod tests {
         let mut graph = Graph::new();
         let loaded = spec.derive(&mut graph).unwrap();
         let k = Kernels::new(&mut graph, &loaded.derivation).unwrap();
-        for (fl, program) in [Float::F64, Float::F32].into_iter().zip([&k.objective, &k.jacobian]) {
+        for (fl, program) in [
+            (Float::F64, &k.objective),
+            (Float::F64, &k.jacobian),
+            (Float::F32, &k.objective),
+            (Float::F32, &k.jacobian),
+        ] {
             let (text, outputs) = body(program, &["q"], fl);
             assert_eq!(outputs.len(), program.outputs.len());
             let lines: Vec<&str> = text.lines().collect();
@@ -455,8 +560,23 @@ mod tests {
                 let read = lines[i + 1..].iter().any(|l| l.contains(name))
                     || outputs.iter().any(|o| o.contains(name));
                 assert!(read, "{line}: never read");
-                // A cosine of the same angle, where one is needed, is on the next line.
+                // In double precision, one `kinsym_sin_cos` per angle, its halves read from it;
+                // in single precision, a cosine of the same angle, where one is needed, is on
+                // the next line.
+                if line.contains("= kinsym_sin_cos(") {
+                    assert_eq!(fl, Float::F64, "{line}");
+                    let halves = lines[i + 1..]
+                        .iter()
+                        .take(2)
+                        .filter(|l| {
+                            l.ends_with(&format!("{name}.s;")) || l.ends_with(&format!("{name}.c;"))
+                        })
+                        .count();
+                    assert!(halves >= 1, "{line}: its sine and cosine do not follow");
+                    pairs += usize::from(halves == 2);
+                }
                 if let Some(arg) = line.split("= sin").nth(1) {
+                    assert_eq!(fl, Float::F32, "{line}");
                     let cos = format!("cos{arg}");
                     if let Some(j) = lines.iter().position(|l| l.ends_with(&cos)) {
                         assert_eq!(j, i + 1, "{line} / {}", lines[j]);

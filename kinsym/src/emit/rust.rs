@@ -1,7 +1,11 @@
 //! A straight-line [`Program`] as Rust tokens: one `let` per instruction, no branches.
 //!
 //! Inputs are destructured from fixed-size arrays (`let [q1, q2, q3] = *q;`), so the body has
-//! no indexing; every `sin_cos` becomes `(s1, c1) = q1.sin_cos();`; other slots are named
+//! no indexing; the sines and cosines of the joint variables come from one call, `([s1, s2],
+//! [c1, c2]) = ::kinsym::angle::sin_cos_n([q1, q2]);` (`std` `f64` kernels: kinsym's own,
+//! branch-free and vectorised, which the C header repeats operation for operation), every
+//! other `sin_cos` becomes `(s12, c12) = ::kinsym::angle::sin_cos(q12);` (`q12.sin_cos()` in
+//! `f32`, `libm` for `no_std`); other slots are named
 //! `t1, t2, …` in order of definition unless the program gave them a name (`s12`, `c123`).
 //! Constants are written as exact decimal `f64` literals (the shortest representation that
 //! reads back to the same bits), negative ones parenthesised.
@@ -364,12 +368,22 @@ struct Lowering<'a> {
     taken: Names,
     statements: Statements,
     target: Target,
+    /// The `SinCos` slots of joint variables (inputs) computed by one call of
+    /// `::kinsym::angle::sin_cos_n` ([`Target::kinsym_sin_cos`]), with their names once that
+    /// call is written (at the first of them).
+    hoisted: Vec<usize>,
+    hoisted_names: Vec<(String, String)>,
+    /// The Rust names of the inputs' entries.
+    input_names: &'a [Vec<String>],
 }
 
 impl Lowering<'_> {
     /// The `sin_cos` of slot `i` (its cosine is slot `i + 1`): one call for both when both are
     /// needed, otherwise only the one that is.
     fn sin_cos(&mut self, i: usize, arg: &Operand) {
+        if let Some(k) = self.hoisted.iter().position(|&h| h == i) {
+            return self.hoisted_sin_cos(k);
+        }
         let p = self.program;
         let s = self.taken.fresh(p.names[i].as_ref());
         let c = self.taken.fresh(p.names.get(i + 1).and_then(|n| n.as_ref()));
@@ -377,8 +391,18 @@ impl Lowering<'_> {
         let (fl, no_std) = (self.target.float, self.target.no_std);
         let arg = operand(arg, &self.names, fl);
         let (sin_used, cos_used) = (self.uses[i] > 0, self.uses.get(i + 1).is_some_and(|&u| u > 0));
+        let own = self.target.kinsym_sin_cos();
         let call = |name: &str, method: TokenStream| {
-            if no_std {
+            if own {
+                // kinsym's own, as the C header's: both at once, the one wanted taken.
+                let arg = strip_parens(arg.clone());
+                let both = quote!(::kinsym::angle::sin_cos(#arg));
+                match name {
+                    "sin" => quote!(#both.0),
+                    "cos" => quote!(#both.1),
+                    _ => both,
+                }
+            } else if no_std {
                 let f = libm(name, fl);
                 let arg = strip_parens(arg.clone());
                 quote!(#f(#arg))
@@ -402,6 +426,48 @@ impl Lowering<'_> {
         }
         self.names.push(quote!(#si));
         // The cosine slot is the next instruction; its name is fixed here.
+        self.names.push(quote!(#ci));
+        self.depth.extend([0, 0]);
+    }
+
+    /// The names of hoisted `SinCos` number `k` (slot `self.hoisted[k]`); at the first, the one
+    /// statement that computes them all, `([s1, s2], [c1, c2]) =
+    /// ::kinsym::angle::sin_cos_n([q1, q2]);` (an unused sine or cosine is `_`). Its arguments
+    /// are inputs, defined before any statement.
+    fn hoisted_sin_cos(&mut self, k: usize) {
+        let p = self.program;
+        if self.hoisted_names.is_empty() {
+            let mut args = Vec::new();
+            let (mut sines, mut cosines, mut defined) = (Vec::new(), Vec::new(), Vec::new());
+            for &h in &self.hoisted {
+                let s = self.taken.fresh(p.names[h].as_ref());
+                let c = self.taken.fresh(p.names.get(h + 1).and_then(|n| n.as_ref()));
+                // The angle is an input, named by the caller (its slot may come later).
+                if let Instr::SinCos(Operand::Slot(a)) = &p.instrs[h] {
+                    if let Instr::Input { array, index } = p.instrs[*a as usize] {
+                        let id = ident(&self.input_names[array][index]);
+                        args.push(quote!(#id));
+                    }
+                }
+                for (name, slot, list) in [(&s, h, &mut sines), (&c, h + 1, &mut cosines)] {
+                    if self.uses.get(slot).is_some_and(|&u| u > 0) {
+                        let id = ident(name);
+                        list.push(quote!(#id));
+                        defined.push(id);
+                    } else {
+                        list.push(quote!(_));
+                    }
+                }
+                self.hoisted_names.push((s, c));
+            }
+            self.statements.push(
+                &defined,
+                quote!(([#(#sines),*], [#(#cosines),*]) = ::kinsym::angle::sin_cos_n([#(#args),*]);),
+            );
+        }
+        let (s, c) = &self.hoisted_names[k];
+        let (si, ci) = (ident(s), ident(c));
+        self.names.push(quote!(#si));
         self.names.push(quote!(#ci));
         self.depth.extend([0, 0]);
     }
@@ -446,6 +512,16 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>], target: Targe
         taken: Names::new(input_names.iter().flatten().cloned()),
         statements: Statements::new(program.instrs.len(), target.float),
         target,
+        hoisted: if target.kinsym_sin_cos() {
+            let is_input = |o: &Operand| matches!(o, Operand::Slot(s) if matches!(program.instrs[*s as usize], Instr::Input { .. }));
+            (0..program.instrs.len())
+                .filter(|&i| matches!(&program.instrs[i], Instr::SinCos(a) if is_input(a)))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        hoisted_names: Vec::new(),
+        input_names,
     };
     let mut input_used: Vec<Vec<bool>> = input_names.iter().map(|n| vec![false; n.len()]).collect();
     for (i, instr) in program.instrs.iter().enumerate() {

@@ -110,3 +110,14 @@ pub struct Target {
     /// Whether the code may use only `core` and `libm`.
     pub no_std: bool,
 }
+
+impl Target {
+    /// Whether the sines and cosines of the joint variables come from kinsym's own
+    /// [`crate::angle::sin_cos_n`] (one branch-free call for all of them, within an ulp): the
+    /// `std` `f64` form, which names kinsym anyway. `no_std` kernels name nothing of kinsym and
+    /// call `libm`; `f32` ones call the single-precision functions.
+    #[must_use]
+    pub fn kinsym_sin_cos(self) -> bool {
+        self.float == Float::F64 && !self.no_std
+    }
+}

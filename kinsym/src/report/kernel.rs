@@ -19,10 +19,9 @@ pub const TASK_DIM: usize = 2;
 pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
     let [q1, q2, q3] = *q;
     let [xdot1, xdot2] = *xdot;
-    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    let [s3, c3, s2, c2, s1, c1, t1, t2, s23, t3, t4, t5, t6, t7, s12, c12, s123, c123,
     t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18]: [f64; 29];
-    (s3, c3) = q3.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    ([s3, s2, s1], [c3, c2, c1]) = ::kinsym::angle::sin_cos_n([q3, q2, q1]);
     t1 = s2 * c3;
     t2 = c2 * s3;
     s23 = t1 + t2;
@@ -31,7 +30,6 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
     t5 = t3 * s23;
     t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
     t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
-    (s1, c1) = q1.sin_cos();
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
     s123 = (s12 * c3) + (c12 * s3);
@@ -64,10 +62,9 @@ pub fn qdot(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64) {
 pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     let [q1, q2, q3] = *q;
     let [xdot1, xdot2] = *xdot;
-    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    let [s3, c3, s2, c2, s1, c1, t1, t2, s23, t3, t4, t5, t6, t7, s12, c12, s123, c123,
     t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22]: [f64; 33];
-    (s3, c3) = q3.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    ([s3, s2, s1], [c3, c2, c1]) = ::kinsym::angle::sin_cos_n([q3, q2, q1]);
     t1 = s2 * c3;
     t2 = c2 * s3;
     s23 = t1 + t2;
@@ -76,7 +73,6 @@ pub fn qdot_with_bound(q: &[f64; 3], xdot: &[f64; 2]) -> ([f64; 3], f64, f64) {
     t5 = t3 * s23;
     t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
     t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
-    (s1, c1) = q1.sin_cos();
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
     s123 = (s12 * c3) + (c12 * s3);
@@ -119,12 +115,11 @@ pub fn qdot_guarded(
 ) -> ([f64; 3], f64, ::kinsym::solve::singularity::Guard) {
     let [q1, q2, q3] = *q;
     let [xdot1, xdot2] = *xdot;
-    let [s3, c3, s2, c2, t1, t2, s23, t3, t4, t5, t6, t7, s1, c1, s12, c12, s123, c123,
+    let [s3, c3, s2, c2, s1, c1, t1, t2, s23, t3, t4, t5, t6, t7, s12, c12, s123, c123,
     t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24,
     t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
     ]: [f64; 51];
-    (s3, c3) = q3.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    ([s3, s2, s1], [c3, c2, c1]) = ::kinsym::angle::sin_cos_n([q3, q2, q1]);
     t1 = s2 * c3;
     t2 = c2 * s3;
     s23 = t1 + t2;
@@ -133,7 +128,6 @@ pub fn qdot_guarded(
     t5 = t3 * s23;
     t6 = ((s2 + ((2.0 * c2) * s3)) + (t4 * s23)) - ((s2 * c2) * c3);
     t7 = (t6 - (2.0 * (s2 * t3))) - (3.0 * t5);
-    (s1, c1) = q1.sin_cos();
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
     s123 = (s12 * c3) + (c12 * s3);
@@ -188,14 +182,12 @@ pub fn qdot_guarded(
 #[must_use]
 pub fn singularity_guard(q: &[f64; 3]) -> ::kinsym::solve::singularity::Guard {
     let [q1, q2, q3] = *q;
-    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2, t3, t4, t5, t6, t7, t8,
+    let [s1, c1, s2, c2, s3, c3, s12, c12, s123, c123, t1, t2, t3, t4, t5, t6, t7, t8,
     t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, s23, t19, t20, t21, t22, t23, t24,
     t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]: [f64; 47];
-    (s1, c1) = q1.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    ([s1, s2, s3], [c1, c2, c3]) = ::kinsym::angle::sin_cos_n([q1, q2, q3]);
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
-    (s3, c3) = q3.sin_cos();
     s123 = (s12 * c3) + (c12 * s3);
     c123 = (c12 * c3) - (s12 * s3);
     t1 = s12 + s123;
@@ -256,12 +248,10 @@ pub fn singularity_distance(
 #[must_use]
 pub fn jacobian(q: &[f64; 3]) -> [[f64; 3]; 2] {
     let [q1, q2, q3] = *q;
-    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123]: [f64; 10];
-    (s1, c1) = q1.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    let [s1, c1, s2, c2, s3, c3, s12, c12, s123, c123]: [f64; 10];
+    ([s1, s2, s3], [c1, c2, c3]) = ::kinsym::angle::sin_cos_n([q1, q2, q3]);
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
-    (s3, c3) = q3.sin_cos();
     s123 = (s12 * c3) + (c12 * s3);
     c123 = (c12 * c3) - (s12 * s3);
     [[-((s1 + s12) + s123), -(s12 + s123), -s123], [(c1 + c12) + c123, c12 + c123, c123]]
@@ -271,8 +261,7 @@ pub fn jacobian(q: &[f64; 3]) -> [[f64; 3]; 2] {
 pub fn objective(q: &[f64; 3]) -> f64 {
     let [_, q2, q3] = *q;
     let [s3, s2]: [f64; 2];
-    s3 = q3.sin();
-    s2 = q2.sin();
+    ([s3, s2], [_, _]) = ::kinsym::angle::sin_cos_n([q3, q2]);
     (s3 * s3) + (s2 * s2)
 }
 /// The constraint G(q) = ∇g · n_J (Prop. 4.1; Zᵀ∇g for r > 1), zero along the solver's
@@ -281,8 +270,7 @@ pub fn objective(q: &[f64; 3]) -> f64 {
 pub fn constraint(q: &[f64; 3]) -> [f64; 1] {
     let [_, q2, q3] = *q;
     let [s2, c2, s3, c3, t1, c23, t2]: [f64; 7];
-    (s2, c2) = q2.sin_cos();
-    (s3, c3) = q3.sin_cos();
+    ([s2, s3], [c2, c3]) = ::kinsym::angle::sin_cos_n([q2, q3]);
     t1 = s2 * s3;
     c23 = (c2 * c3) - t1;
     t2 = ((((s3 * s3) * c23) + (t1 * c3)) - ((s2 * c2) * s3)) - ((s2 * s2) * c23);
@@ -292,13 +280,11 @@ pub fn constraint(q: &[f64; 3]) -> [f64; 1] {
 #[must_use]
 pub fn extended_jacobian(q: &[f64; 3]) -> [[f64; 3]; 3] {
     let [q1, q2, q3] = *q;
-    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2, t3, s23, t4, t5, t6, t7,
+    let [s1, c1, s2, c2, s3, c3, s12, c12, s123, c123, t1, t2, t3, s23, t4, t5, t6, t7,
     t8]: [f64; 19];
-    (s1, c1) = q1.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    ([s1, s2, s3], [c1, c2, c3]) = ::kinsym::angle::sin_cos_n([q1, q2, q3]);
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
-    (s3, c3) = q3.sin_cos();
     s123 = (s12 * c3) + (c12 * s3);
     c123 = (c12 * c3) - (s12 * s3);
     t1 = s2 * s2;
@@ -402,12 +388,10 @@ impl ::kinsym::solve::VelocitySolver<
 #[must_use]
 pub fn forward(q: &[f64; 3]) -> [f64; 2] {
     let [q1, q2, q3] = *q;
-    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123]: [f64; 10];
-    (s1, c1) = q1.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    let [s1, c1, s2, c2, s3, c3, s12, c12, s123, c123]: [f64; 10];
+    ([s1, s2, s3], [c1, c2, c3]) = ::kinsym::angle::sin_cos_n([q1, q2, q3]);
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
-    (s3, c3) = q3.sin_cos();
     s123 = (s12 * c3) + (c12 * s3);
     c123 = (c12 * c3) - (s12 * s3);
     [(c1 + c12) + c123, (s1 + s12) + s123]
@@ -417,12 +401,10 @@ pub fn forward(q: &[f64; 3]) -> [f64; 2] {
 #[must_use]
 pub fn forward_jacobian(q: &[f64; 3]) -> ([f64; 2], [[f64; 3]; 2]) {
     let [q1, q2, q3] = *q;
-    let [s1, c1, s2, c2, s12, c12, s3, c3, s123, c123, t1, t2]: [f64; 12];
-    (s1, c1) = q1.sin_cos();
-    (s2, c2) = q2.sin_cos();
+    let [s1, c1, s2, c2, s3, c3, s12, c12, s123, c123, t1, t2]: [f64; 12];
+    ([s1, s2, s3], [c1, c2, c3]) = ::kinsym::angle::sin_cos_n([q1, q2, q3]);
     s12 = (s1 * c2) + (c1 * s2);
     c12 = (c1 * c2) - (s1 * s2);
-    (s3, c3) = q3.sin_cos();
     s123 = (s12 * c3) + (c12 * s3);
     c123 = (c12 * c3) - (s12 * s3);
     t1 = (c1 + c12) + c123;
