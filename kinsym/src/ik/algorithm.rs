@@ -177,10 +177,8 @@ type Fibre<const N: usize, const M: usize> = ([f64; N], [f64; M], [[f64; N]; M])
 struct BoundedStep<const N: usize, const M: usize> {
     /// δ.
     step: [f64; N],
-    /// J of the free joints: the held ones' columns zeroed.
-    free: [[f64; N]; M],
-    /// Whether a joint is held at its bound.
-    held: bool,
+    /// When a joint is held at its bound, J of the free joints: the held ones' columns zeroed.
+    free: Option<[[f64; N]; M]>,
 }
 
 /// Iterations and restarts so far.
@@ -341,11 +339,18 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     fn reach(&self, q: &mut [f64; N], counts: &mut Counts, best: &mut Best) -> Reach {
         let kernels = self.kernels;
         // f and J come from one program at every trial (J is needed where a trial is
-        // accepted, which is most of the time).
-        let (mut current, mut j) = kernels.forward_jacobian(q);
+        // accepted, which is most of the time): the iterate's in `slots[at]`, a trial's in the
+        // other, so that accepting a trial flips `at` instead of moving f and J (half a
+        // kilobyte for a 7-joint pose) into place. With the held-joint copies made only where
+        // a joint is held, this took 2–3 % off the instructions of a query (callgrind, TRAC-IK's
+        // protocol, the same iterates).
+        let first = kernels.forward_jacobian(q);
+        let mut slots = [first, first];
+        let mut at = 0;
+        let (current, j) = &slots[at];
         // JJᵀ, kept with J: a rejected trial changes only λ.
-        let mut jjt = gram(&j);
-        let mut e = K::Task::error(&current, self.target);
+        let mut jjt = gram(j);
+        let mut e = K::Task::error(current, self.target);
         let mut cost = norm_sq(&e);
         if !cost.is_finite() {
             return Reach::Stalled;
@@ -361,49 +366,55 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         let bound = 1.01 * M as f64 * self.options.tolerance * self.options.tolerance;
         let norms_of = |current: &Value<K, N, M>| K::Task::error_norms(current, self.target);
         loop {
+            let [first, second] = &mut slots;
+            let ((current, j), trial_slot) =
+                if at == 0 { (&*first, second) } else { (&*second, first) };
             if cost <= bound {
-                let norms = norms_of(&current);
+                let norms = norms_of(current);
                 if self.within(norms) {
                     best.offer(norms, false);
                     return Reach::Converged;
                 }
             }
             if let Some(budget) = self.out_of_budget(counts) {
-                best.offer(norms_of(&current), false);
+                best.offer(norms_of(current), false);
                 return Reach::Out(budget);
             }
             counts.iterations += 1;
             run += 1;
-            let (grad, scale) = gradient(&j, &e);
+            let (grad, scale) = gradient(j, &e);
             if !(scale.is_finite() && scale > 0.0) {
-                best.offer(norms_of(&current), false);
+                best.offer(norms_of(current), false);
                 return Reach::Stalled;
             }
             if lambda.is_nan() {
                 lambda = 1e-3 * scale;
             }
-            let step = self.bounded_step(q, j, jjt, &e, lambda);
+            let step = self.bounded_step(q, j, &jjt, &e, lambda);
             let held_stationary = run >= 3
                 && cost > bound
                 && lambda <= HELD_DAMPING * scale
                 && step.as_ref().is_some_and(|bounded| {
-                    bounded.held
-                        && model_left(&bounded.free, &bounded.step, &e)
-                            >= (1.0 - HELD_STALL_GAIN) * cost
+                    bounded.free.as_ref().is_some_and(|free| {
+                        model_left(free, &bounded.step, &e) >= (1.0 - HELD_STALL_GAIN) * cost
+                    })
                 });
-            let accepted = step.and_then(|BoundedStep { step, .. }| {
+            let mut accepted = false;
+            if let Some(BoundedStep { step, .. }) = step {
                 let shorten = (MAX_REACH_STEP / max_abs(&step)).min(1.0);
                 let trial = self.clamp(add(q, &step, shorten));
-                let (at, jt) = kernels.forward_jacobian(&trial);
-                let te = K::Task::error(&at, self.target);
+                *trial_slot = kernels.forward_jacobian(&trial);
+                let te = K::Task::error(&trial_slot.0, self.target);
                 let tc = norm_sq(&te);
-                (tc < cost && trial.iter().all(|v| v.is_finite()))
-                    .then_some((trial, at, jt, te, tc))
-            });
+                if tc < cost && trial.iter().all(|v| v.is_finite()) {
+                    (*q, e, cost) = (trial, te, tc);
+                    jjt = gram(&trial_slot.1);
+                    at = 1 - at;
+                    accepted = true;
+                }
+            }
             match accepted {
-                Some((trial, at, jt, te, tc)) => {
-                    (*q, current, j, e, cost) = (trial, at, jt, te, tc);
-                    jjt = gram(&j);
+                true => {
                     lambda = (lambda / 3.0).max(1e-12 * scale);
                     if cost < 0.98 * reference {
                         reference = cost;
@@ -412,7 +423,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                         since += 1;
                     }
                 }
-                None => {
+                false => {
                     lambda *= 4.0;
                     since += 1;
                 }
@@ -423,7 +434,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 || (held_stationary && since > 0)
             {
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
-                best.offer(norms_of(&current), stationary);
+                best.offer(norms_of(&slots[at].0), stationary);
                 return Reach::Stalled;
             }
         }
@@ -438,20 +449,27 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     fn bounded_step(
         &self,
         q: &[f64; N],
-        mut j: [[f64; N]; M],
-        mut jjt: [[f64; M]; M],
+        j: &[[f64; N]; M],
+        jjt: &[[f64; M]; M],
         e: &[f64; M],
         lambda: f64,
     ) -> Option<BoundedStep<N, M>> {
-        let mut step = damped_step_with(&jjt, &j, e, lambda)?;
+        let mut step = damped_step_with(jjt, j, e, lambda)?;
+        let pushed_out = |i: usize, step: &[f64; N]| {
+            let (lower, upper) = self.limits[i];
+            (q[i] <= lower && step[i] < 0.0) || (q[i] >= upper && step[i] > 0.0)
+        };
+        // Most steps hold no joint: J and JJᵀ are copied only for one that does.
+        if !(0..N).any(|i| pushed_out(i, &step)) {
+            return Some(BoundedStep { step, free: None });
+        }
+        let (mut j, mut jjt) = (*j, *jjt);
         let mut any_held = false;
         // Each pass holds at least one more joint, so N passes are enough.
         for _ in 0..N {
             let mut held = false;
-            for (i, &(lower, upper)) in self.limits.iter().enumerate() {
-                let pushed_out =
-                    (q[i] <= lower && step[i] < 0.0) || (q[i] >= upper && step[i] > 0.0);
-                if pushed_out && j.iter().any(|row| row[i] != 0.0) {
+            for i in 0..N {
+                if pushed_out(i, &step) && j.iter().any(|row| row[i] != 0.0) {
                     // JJᵀ without column i: minus its outer product.
                     for (r, out) in jjt.iter_mut().enumerate() {
                         for (c, v) in out.iter_mut().enumerate() {
@@ -468,7 +486,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             any_held = true;
             step = damped_step_with(&jjt, &j, e, lambda)?;
         }
-        Some(BoundedStep { step, free: j, held: any_held })
+        Some(BoundedStep { step, free: any_held.then_some(j) })
     }
 
     /// F = [e; −G] at q (N values), or `None` when it is not finite.
