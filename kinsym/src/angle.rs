@@ -142,10 +142,11 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// for all their joint angles. The entries go through the same branch-free body eight at a
 /// time, which the compiler turns into vector instructions (two lanes with SSE2, four with
 /// AVX): on a 7-joint arm this took about half the time of seven calls of glibc's `sincos`.
-#[inline]
+#[inline(always)]
 pub fn sin_cos_n<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let (mut sines, mut cosines) = ([0.0; N], [0.0; N]);
-    if !x.iter().all(|v| v.abs() < SIN_COS_LIMIT) {
+    // One test for all (`&`, not `&&`: no branch per entry); NaN fails it.
+    if !x.iter().fold(true, |all, v| all & (v.abs() < SIN_COS_LIMIT)) {
         for ((s, c), v) in sines.iter_mut().zip(&mut cosines).zip(x) {
             (*s, *c) = sin_cos(v);
         }

@@ -58,6 +58,14 @@ const HELD_STALL_GAIN: f64 = 0.05;
 /// The damping (relative to the largest diagonal entry of JJᵀ) below which [`HELD_STALL_GAIN`]
 /// applies: with more, a small predicted decrease may be the damping's.
 const HELD_DAMPING: f64 = 1e-2;
+/// The damping λ of a phase-1 run's first step, relative to the largest diagonal entry of JJᵀ
+/// (then divided by 3 after each accepted step, multiplied by 4 after each rejected one).
+/// Under TRAC-IK's protocol (2 000 queries, callgrind, two sets of targets) 2e-2 took 7 % off
+/// the instructions of a Panda query and 4–5 % off an iiwa 14 one against 1e-3, with the same
+/// solve and extremal rates (within ±0.3 points), fewer iterations and no more restarts.
+/// (1e-2, 3e-2 and 5e-2 did about as well, 1e-4 worse; dividing by 2 or multiplying by 10
+/// instead changed iterations by less than 2 %.)
+const INITIAL_DAMPING: f64 = 2e-2;
 /// A full turn.
 const TURN: f64 = 2.0 * std::f64::consts::PI;
 /// The most steps [`Query::other_root`] walks along the fibre (at 0.25 rad a step, about two
@@ -388,7 +396,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 return Reach::Stalled;
             }
             if lambda.is_nan() {
-                lambda = 1e-3 * scale;
+                lambda = INITIAL_DAMPING * scale;
             }
             let step = self.bounded_step(q, j, &jjt, &e, lambda);
             let held_stationary = run >= 3
@@ -901,13 +909,13 @@ mod tests {
     #[test]
     fn phase_one_steps_are_at_most_one_radian() {
         let options = IkOptions { time_limit: f64::INFINITY, ..IkOptions::default() };
-        let start = [0.1, 0.1, 0.1];
+        let start = [0.2, 0.2, 0.2];
         let target = [-1.2, 1.5];
         let x = HandPlanar3r.forward(&start);
         let e = [target[0] - x[0], target[1] - x[1]];
         let j = HandPlanar3r.jacobian(&start);
         let (_, scale) = gradient(&j, &e);
-        let first = damped_step(&j, &e, 1e-3 * scale).unwrap();
+        let first = damped_step(&j, &e, INITIAL_DAMPING * scale).unwrap();
         assert!(first.iter().any(|v| v.abs() > 2.0), "{first:?}");
         let kernels = Watched::new(HandPlanar3r.limits());
         let query = Query::new(&kernels, &target, &start, &options).unwrap();
