@@ -49,18 +49,21 @@ pub fn distance(a: f64, b: f64) -> f64 {
     wrap(a - b).abs()
 }
 
-/// π/2 = `P1` + `P2` + `P3` to about 2⁻¹²⁰ of it; `P1` and `P2` have 33 significant bits, so
-/// that k·`P1` and k·`P2` are exact for |k| < 2²⁰ (Cody and Waite's reduction).
+/// π/2 = `P1` + `P2` + `P3` to about 2⁻¹²⁰ of it; `P1` and `P2` have at most 33 significant
+/// bits, so that k·`P1` and k·`P2` are exact for |k| < 2²⁰ (Cody and Waite's reduction).
 pub(crate) const P1: f64 = 1.570_796_326_734_125_6;
 pub(crate) const P2: f64 = 6.077_100_506_303_966e-11;
 pub(crate) const P3: f64 = 2.022_266_248_795_950_6e-21;
-/// Below 2²⁰·π/2 (k < 2²⁰): the range where the three-part reduction is exact to an ulp.
-pub(crate) const SIN_COS_LIMIT: f64 = 1_647_099.0;
+/// The range of the reduction, |x| < 1e5 (|k| < 2¹⁶): the error of the three parts of π/2,
+/// times k, stays below 2⁻¹⁰³, so that even the smallest results, at the f64 nearest a multiple
+/// of π/2, keep their ulp (up to 2²⁰·π/2, the exactness limit of k·`P1`, a test found 1.06 ulp
+/// there).
+pub(crate) const SIN_COS_LIMIT: f64 = 1e5;
 /// 1.5·2⁵²: adding and subtracting it rounds to the nearest integer (ties to even) without
 /// a call to `round`, and leaves that integer in the low bits of the sum's representation.
 pub(crate) const SHIFT: f64 = 6_755_399_441_055_744.0;
 /// The Taylor coefficients of sin r − r, over r³: (−1)ᵏ⁺¹/(2k + 3)! for k = 0…7, each the
-/// f64 nearest (a test recomputes them). The first term left out, r¹⁹/19!, is below 2⁻⁶⁶ of
+/// f64 nearest (a test recomputes them). The first term left out, r¹⁹/19!, is below 2⁻⁶² of
 /// sin r on |r| ≤ π/4.
 pub(crate) const SIN_SERIES: [f64; 8] = [
     -0.166_666_666_666_666_66,
@@ -73,7 +76,7 @@ pub(crate) const SIN_SERIES: [f64; 8] = [
     2.811_457_254_345_520_6e-15,
 ];
 /// The Taylor coefficients of cos r − 1 + r²/2, over r⁴: (−1)ᵏ/(2k + 4)! for k = 0…6. The
-/// first term left out, r¹⁸/18!, is below 2⁻⁶¹ on |r| ≤ π/4.
+/// first term left out, r¹⁸/18!, is below 2⁻⁵⁸ of cos r on |r| ≤ π/4.
 pub(crate) const COS_SERIES: [f64; 7] = [
     0.041_666_666_666_666_664,
     -0.001_388_888_888_888_889,
@@ -92,19 +95,26 @@ pub(crate) const COS_SERIES: [f64; 7] = [
 fn sin_cos_reduced(x: f64) -> (f64, f64) {
     let shifted = x * std::f64::consts::FRAC_2_PI + SHIFT;
     let k = shifted - SHIFT;
-    // x − k·P1 is exact (k·P1 is, and lies within a factor 2 of x); the rounding error of the
-    // next subtraction is recovered into `lo`.
+    // x − k·P1 is exact (k·P1 is, and lies within a factor 2 of x), and so is k·P2; the
+    // rounding errors of the two subtractions are recovered into `lo` (the first by a fast
+    // two-sum, |a| ≥ |b|; the second by Knuth's two-sum, as k·P3 may exceed what is left), so
+    // that |lo| is within about an ulp of hi. (With k·P3 in `lo` instead, |lo| reached 19
+    // ulps of hi near 1.6e6 rad and sin and cos 2.2 ulps of error.)
     let a = x - k * P1;
     let b = k * P2;
-    let hi = a - b;
-    let lo = ((a - hi) - b) - k * P3;
+    let h1 = a - b;
+    let l1 = (a - h1) - b;
+    let c = k * P3;
+    let hi = h1 - c;
+    let back = hi - h1;
+    let lo = ((h1 - (hi - back)) - (c + back)) + l1;
     let z = hi * hi;
     let [s0, s1, s2, s3, s4, s5, s6, s7] = SIN_SERIES;
     let [c0, c1, c2, c3, c4, c5, c6] = COS_SERIES;
     let ps = s0 + z * (s1 + z * (s2 + z * (s3 + z * (s4 + z * (s5 + z * (s6 + z * s7))))));
     let pc = c0 + z * (c1 + z * (c2 + z * (c3 + z * (c4 + z * (c5 + z * c6)))));
     // sin(hi + lo) = sin hi + lo·cos hi and cos(hi + lo) = cos hi − lo·sin hi, to first order
-    // in lo (|lo| is below an ulp of hi).
+    // in lo (and to low order in hi: lo is about an ulp of hi).
     let sin = hi + (hi * z * ps + lo * (1.0 - 0.5 * z));
     // 1 − z/2 rounded, and its rounding error, added back.
     let h = 0.5 * z;
@@ -123,12 +133,14 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
 }
 
 /// sin x and cos x together, within an ulp of the exact values (the tests compare with
-/// 60-digit values and with the standard library on hundreds of thousands of angles), for the
-/// emitted kernels: about half the instructions of glibc's `sincos` and no call.
+/// 60-digit values and with the standard library on hundreds of thousands of angles, the
+/// multiples of π/2 and their neighbours among them; an emulation against 50-digit values found
+/// at most 0.75 ulp), for the emitted kernels: about half the instructions of glibc's `sincos`
+/// and no call.
 ///
-/// For |x| < 2²⁰·π/2 (about 1.6e6 rad) the argument is reduced by Cody and Waite's method (π/2
-/// in three parts) and sin and cos of the remainder are their Taylor series; beyond that, and
-/// for NaN and ±∞, it is the standard library's `sin_cos`.
+/// For |x| < 1e5 rad (about 16 000 turns) the argument is reduced by Cody and Waite's method
+/// (π/2 in three parts) and sin and cos of the remainder are their Taylor series; beyond that,
+/// and for NaN and ±∞, it is the standard library's `sin_cos`. sin(−0) is +0.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() < SIN_COS_LIMIT {
@@ -215,7 +227,7 @@ mod tests {
     /// the value is representable (0 and 1 at x = 0, and cos x = −1 at the f64 nearest π).
     #[test]
     fn sin_cos_matches_sixty_digit_values() {
-        const REFERENCE: [(f64, f64, f64); 9] = [
+        const REFERENCE: [(f64, f64, f64); 11] = [
             (0.5, 0.479425538604203, 0.8775825618903728),
             (2.0, 0.9092974268256817, -0.4161468365471424),
             (PI, 1.2246467991473532e-16, -1.0),
@@ -226,6 +238,9 @@ mod tests {
             (12345.678, -0.7040813137533816, 0.7101193587160628),
             (1e-8, 1e-8, 1.0),
             (1600000.0, -0.5414010921983009, 0.8407644482056118),
+            // Near the reduction's limit, and the f64 nearest 63 661·π/2 (a tiny cosine).
+            (99999.0, 0.860248280789742, -0.5098753724179009),
+            (99998.46496008991, 1.0, -1.2533624721558478e-13),
         ];
         for (x, s, c) in REFERENCE {
             let (ss, cc) = sin_cos(x);
@@ -263,7 +278,25 @@ mod tests {
                 check(f64::from_bits((x.to_bits() as i64 + step) as u64));
             }
         }
-        for x in [1e3, 7e4, 1.2e6, 1.6e6, 1.7e6, 3e7, 1e12, 1e300, f64::MIN_POSITIVE, 1e-300] {
+        // Towards the reduction's limit, where k·P3 is largest: random angles, and the f64
+        // nearest the largest multiples of π/2 (results near 1e-11) with their neighbours.
+        for _ in 0..50_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = 5e4 + 5e4 * ((state >> 11) as f64 / (1u64 << 53) as f64);
+            check(x);
+            check(-x);
+        }
+        for k in 63_000..63_662 {
+            let x = f64::from(k) * std::f64::consts::FRAC_PI_2;
+            for step in -2i64..=2 {
+                check(f64::from_bits((x.to_bits() as i64 + step) as u64));
+            }
+        }
+        for x in
+            [1e3, 7e4, 99_999.9, 1e5, 1.2e6, 1.7e6, 3e7, 1e12, 1e300, f64::MIN_POSITIVE, 1e-300]
+        {
             check(x);
             check(-x);
         }

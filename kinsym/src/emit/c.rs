@@ -117,7 +117,8 @@ pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<Stri
                     true => format!("{a}_sc"),
                     false => taken.fresh(None),
                 };
-                let _ = writeln!(out, "    const kinsym_sin_cos_t {pair} = kinsym_sin_cos({a});");
+                let _ =
+                    writeln!(out, "    const kinsym_sin_cos_pair {pair} = kinsym_sin_cos({a});");
                 pending_angle = Some(pair);
             }
         }
@@ -190,13 +191,14 @@ fn sin_cos_function() -> String {
          #define KINSYM_SIN_COS\n\
          /* sin x and cos x (.s, .c), within an ulp of the exact values: operation for operation\n \
          * kinsym::angle::sin_cos, which the Rust kernels call, so that the two agree bit for bit\n \
-         * (without fused multiply-adds). x = k pi/2 + r, |r| <= pi/4, with pi/2 in three parts\n \
-         * (Cody and Waite); the Taylor series of sin and cos at r; k mod 4 picks the quadrant by\n \
-         * selecting and flipping bits. Beyond |x| < {limit} (and for NaN and infinities) libm's\n \
-         * sin and cos: the one test, taken by no joint angle a robot reaches. */\n\
-         typedef struct {{ double s; double c; }} kinsym_sin_cos_t;\n\
-         static inline kinsym_sin_cos_t kinsym_sin_cos(double x) {{\n\
-         \x20   kinsym_sin_cos_t r;\n\
+         * when no multiply-add is fused (gcc's default with -std=c99; pass -ffp-contract=off to\n \
+         * clang and g++). x = k pi/2 + r, |r| <= pi/4, with pi/2 in three parts (Cody and\n \
+         * Waite); the Taylor series of sin and cos at r; k mod 4 picks the quadrant by selecting\n \
+         * and flipping bits. Beyond |x| < {limit} rad (and for NaN and infinities) libm's sin\n \
+         * and cos: the one test. */\n\
+         typedef struct {{ double s; double c; }} kinsym_sin_cos_pair;\n\
+         static inline kinsym_sin_cos_pair kinsym_sin_cos(double x) {{\n\
+         \x20   kinsym_sin_cos_pair r;\n\
          \x20   if (!(fabs(x) < {limit})) {{\n\
          \x20       r.s = sin(x);\n\
          \x20       r.c = cos(x);\n\
@@ -206,8 +208,12 @@ fn sin_cos_function() -> String {
          \x20   const double k = shifted - {shift};\n\
          \x20   const double a = x - k * {p1};\n\
          \x20   const double b = k * {p2};\n\
-         \x20   const double hi = a - b;\n\
-         \x20   const double lo = ((a - hi) - b) - k * {p3};\n\
+         \x20   const double h1 = a - b;\n\
+         \x20   const double l1 = (a - h1) - b;\n\
+         \x20   const double c = k * {p3};\n\
+         \x20   const double hi = h1 - c;\n\
+         \x20   const double back = hi - h1;\n\
+         \x20   const double lo = ((h1 - (hi - back)) - (c + back)) + l1;\n\
          \x20   const double z = hi * hi;\n\
          \x20   const double ps = {ps};\n\
          \x20   const double pc = {pc};\n\
