@@ -54,10 +54,10 @@ pub fn distance(a: f64, b: f64) -> f64 {
 pub(crate) const P1: f64 = 1.570_796_326_734_125_6;
 pub(crate) const P2: f64 = 6.077_100_506_303_966e-11;
 pub(crate) const P3: f64 = 2.022_266_248_795_950_6e-21;
-/// The range of the reduction, |x| < 1e5 (|k| < 2¹⁶): the error of the three parts of π/2,
-/// times k, stays below 2⁻¹⁰³, so that even the smallest results, at the f64 nearest a multiple
-/// of π/2, keep their ulp (up to 2²⁰·π/2, the exactness limit of k·`P1`, a test found 1.06 ulp
-/// there).
+/// The range of the reduction, |x| < 1e5 (|k| < 2¹⁶): |k·`P3`| stays below 1.4e-16 and the
+/// error of the three parts of π/2, times k, below 2⁻¹⁰³, so that even the smallest results, at
+/// the f64 nearest a multiple of π/2, keep their ulp. (Up to 2²⁰·π/2, the exactness limit of
+/// k·`P1`, an emulation against 50-digit values found sin and cos 2.2 ulps off.)
 pub(crate) const SIN_COS_LIMIT: f64 = 1e5;
 /// 1.5·2⁵²: adding and subtracting it rounds to the nearest integer (ties to even) without
 /// a call to `round`, and leaves that integer in the low bits of the sum's representation.
@@ -96,25 +96,21 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     let shifted = x * std::f64::consts::FRAC_2_PI + SHIFT;
     let k = shifted - SHIFT;
     // x − k·P1 is exact (k·P1 is, and lies within a factor 2 of x), and so is k·P2; the
-    // rounding errors of the two subtractions are recovered into `lo` (the first by a fast
-    // two-sum, |a| ≥ |b|; the second by Knuth's two-sum, as k·P3 may exceed what is left), so
-    // that |lo| is within about an ulp of hi. (With k·P3 in `lo` instead, |lo| reached 19
-    // ulps of hi near 1.6e6 rad and sin and cos 2.2 ulps of error.)
+    // rounding error of the subtraction is recovered into `lo`, with −k·P3, so that |lo| is
+    // below 2e-16 for |k| < 2¹⁶. (Up to 2²⁰, where k·P3 reaches 2e-15, 19 ulps of hi, the
+    // first-order corrections below left sin and cos 2.2 ulps off; recovering the second
+    // subtraction's error by a two-sum as well cost 3 % of an IK query for 0.06 ulp below 1e5.)
     let a = x - k * P1;
     let b = k * P2;
-    let h1 = a - b;
-    let l1 = (a - h1) - b;
-    let c = k * P3;
-    let hi = h1 - c;
-    let back = hi - h1;
-    let lo = ((h1 - (hi - back)) - (c + back)) + l1;
+    let hi = a - b;
+    let lo = ((a - hi) - b) - k * P3;
     let z = hi * hi;
     let [s0, s1, s2, s3, s4, s5, s6, s7] = SIN_SERIES;
     let [c0, c1, c2, c3, c4, c5, c6] = COS_SERIES;
     let ps = s0 + z * (s1 + z * (s2 + z * (s3 + z * (s4 + z * (s5 + z * (s6 + z * s7))))));
     let pc = c0 + z * (c1 + z * (c2 + z * (c3 + z * (c4 + z * (c5 + z * c6)))));
     // sin(hi + lo) = sin hi + lo·cos hi and cos(hi + lo) = cos hi − lo·sin hi, to first order
-    // in lo (and to low order in hi: lo is about an ulp of hi).
+    // in lo (and to low order in hi: lo is at most a few ulps of hi).
     let sin = hi + (hi * z * ps + lo * (1.0 - 0.5 * z));
     // 1 − z/2 rounded, and its rounding error, added back.
     let h = 0.5 * z;
@@ -135,7 +131,7 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
 /// sin x and cos x together, within an ulp of the exact values (the tests compare with
 /// 60-digit values and with the standard library on hundreds of thousands of angles, the
 /// multiples of π/2 and their neighbours among them; an emulation against 50-digit values found
-/// at most 0.75 ulp), for the emitted kernels: about half the instructions of glibc's `sincos`
+/// at most 0.80 ulp), for the emitted kernels: about half the instructions of glibc's `sincos`
 /// and no call.
 ///
 /// For |x| < 1e5 rad (about 16 000 turns) the argument is reduced by Cody and Waite's method

@@ -208,12 +208,8 @@ fn sin_cos_function() -> String {
          \x20   const double k = shifted - {shift};\n\
          \x20   const double a = x - k * {p1};\n\
          \x20   const double b = k * {p2};\n\
-         \x20   const double h1 = a - b;\n\
-         \x20   const double l1 = (a - h1) - b;\n\
-         \x20   const double c = k * {p3};\n\
-         \x20   const double hi = h1 - c;\n\
-         \x20   const double back = hi - h1;\n\
-         \x20   const double lo = ((h1 - (hi - back)) - (c + back)) + l1;\n\
+         \x20   const double hi = a - b;\n\
+         \x20   const double lo = ((a - hi) - b) - k * {p3};\n\
          \x20   const double z = hi * hi;\n\
          \x20   const double ps = {ps};\n\
          \x20   const double pc = {pc};\n\
