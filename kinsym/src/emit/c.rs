@@ -109,23 +109,25 @@ pub(crate) fn body(p: &Program, inputs: &[&str], fl: Float) -> (String, Vec<Stri
     let own = fl == Float::F64;
     let mut pending_angle: Option<String> = None;
     for (i, instr) in p.instrs.iter().enumerate() {
-        if let (true, Instr::SinCos(a)) = (own, instr) {
-            if live[i] || live.get(i + 1) == Some(&true) {
+        match instr {
+            // The pair, where its sine or cosine is read; `Cos` and `SinCos` below read it.
+            Instr::SinCos(a) if own && (live[i] || live.get(i + 1) == Some(&true)) => {
                 let a = operand(a, &names);
-                let pair = match a.chars().all(|c| c.is_ascii_alphanumeric()) {
-                    // Program names and tK have no underscore: `q1_sc` is free.
-                    true => format!("{a}_sc"),
-                    false => taken.fresh(None),
+                // Program names and tK have no underscore: `q1_sc` is free.
+                let pair = if a.chars().all(|c| c.is_ascii_alphanumeric()) {
+                    format!("{a}_sc")
+                } else {
+                    taken.fresh(None)
                 };
                 let _ =
                     writeln!(out, "    const kinsym_sin_cos_pair {pair} = kinsym_sin_cos({a});");
                 pending_angle = Some(pair);
             }
+            // The angle of a sine nobody reads, for its `cos`.
+            Instr::SinCos(a) if !own && !live[i] => pending_angle = Some(operand(a, &names)),
+            _ => {}
         }
         if !live[i] {
-            if let (false, Instr::SinCos(a)) = (own, instr) {
-                pending_angle = Some(operand(a, &names));
-            }
             names.push(String::new());
             continue;
         }

@@ -443,11 +443,9 @@ impl Lowering<'_> {
                 let s = self.taken.fresh(p.names[h].as_ref());
                 let c = self.taken.fresh(p.names.get(h + 1).and_then(|n| n.as_ref()));
                 // The angle is an input, named by the caller (its slot may come later).
-                if let Instr::SinCos(Operand::Slot(a)) = &p.instrs[h] {
-                    if let Instr::Input { array, index } = p.instrs[*a as usize] {
-                        let id = ident(&self.input_names[array][index]);
-                        args.push(quote!(#id));
-                    }
+                if let Some((array, index)) = joint_angle(p, h) {
+                    let id = ident(&self.input_names[array][index]);
+                    args.push(quote!(#id));
                 }
                 for (name, slot, list) in [(&s, h, &mut sines), (&c, h + 1, &mut cosines)] {
                     if self.uses.get(slot).is_some_and(|&u| u > 0) {
@@ -500,6 +498,18 @@ impl Lowering<'_> {
     }
 }
 
+/// The input entry (array, index) whose `sin_cos` instruction `i` is, if it is one of an input:
+/// the angles [`Lowering::hoisted_sin_cos`] computes in one call.
+fn joint_angle(p: &Program, i: usize) -> Option<(usize, usize)> {
+    match p.instrs[i] {
+        Instr::SinCos(Operand::Slot(a)) => match p.instrs[a as usize] {
+            Instr::Input { array, index } => Some((array, index)),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
 /// Lowers the program to statements for `target` (its float type; `libm` calls instead of
 /// `std`'s methods when `no_std`). `input_names[a]` are the Rust names of input array `a`'s
 /// entries (the caller destructures the arrays into them).
@@ -513,10 +523,7 @@ pub(crate) fn body(program: &Program, input_names: &[Vec<String>], target: Targe
         statements: Statements::new(program.instrs.len(), target.float),
         target,
         hoisted: if target.kinsym_sin_cos() {
-            let is_input = |o: &Operand| matches!(o, Operand::Slot(s) if matches!(program.instrs[*s as usize], Instr::Input { .. }));
-            (0..program.instrs.len())
-                .filter(|&i| matches!(&program.instrs[i], Instr::SinCos(a) if is_input(a)))
-                .collect()
+            (0..program.instrs.len()).filter(|&i| joint_angle(program, i).is_some()).collect()
         } else {
             Vec::new()
         },

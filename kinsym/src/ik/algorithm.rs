@@ -355,10 +355,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         let first = kernels.forward_jacobian(q);
         let mut slots = [first, first];
         let mut at = 0;
-        let (current, j) = &slots[at];
         // JJᵀ, kept with J: a rejected trial changes only λ.
-        let mut jjt = gram(j);
-        let mut e = K::Task::error(current, self.target);
+        let mut jjt = gram(&first.1);
+        let mut e = K::Task::error(&first.0, self.target);
         let mut cost = norm_sq(&e);
         if !cost.is_finite() {
             return Reach::Stalled;
@@ -421,20 +420,17 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                     accepted = true;
                 }
             }
-            match accepted {
-                true => {
-                    lambda = (lambda / 3.0).max(1e-12 * scale);
-                    if cost < 0.98 * reference {
-                        reference = cost;
-                        since = 0;
-                    } else {
-                        since += 1;
-                    }
-                }
-                false => {
-                    lambda *= 4.0;
+            if accepted {
+                lambda = (lambda / 3.0).max(1e-12 * scale);
+                if cost < 0.98 * reference {
+                    reference = cost;
+                    since = 0;
+                } else {
                     since += 1;
                 }
+            } else {
+                lambda *= 4.0;
+                since += 1;
             }
             if since >= self.options.stall_iterations
                 || run >= self.options.restart_iterations
