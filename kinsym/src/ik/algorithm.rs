@@ -22,6 +22,15 @@ const STATIONARY: f64 = 1e-3;
 const G_DISTANCE: f64 = 1e-10;
 /// Gauss–Newton corrections onto the fibre after a phase-2 step.
 const CORRECTIONS: usize = 4;
+/// How close to the fibre (every component of the task error) a phase-2 step is corrected.
+const ON_FIBRE: f64 = 1e-12;
+/// How close to the fibre the steps of [`Query::other_root`]'s walk are corrected: the walk
+/// only looks for a sign change of G, and phase 2 from where it finds one corrects the rest.
+/// Against [`ON_FIBRE`] (three to four corrections a step instead of one or two), and with the
+/// walk stopped where a predicted step already leaves the limits, this took 4–8 % off the
+/// instructions of a query under TRAC-IK's protocol (1 000 queries, callgrind; most with
+/// `manipulability2`, whose walks are longest), with the same solve and extremal rates.
+const WALK_ON_FIBRE: f64 = 1e-3;
 /// A Newton step of phase 2 that moves a joint more than this (two full turns, radians) points
 /// at no root within any joint's limits: J_e is nearly singular because G has a fold along the
 /// fibre here (its slope along the fibre vanishes short of G = 0), and the halved steps would
@@ -34,11 +43,13 @@ const FOLD_STEP: f64 = 4.0 * std::f64::consts::PI;
 /// A phase-2 step this small (radians, every joint) has converged.
 const NEWTON_CONVERGED: f64 = 1e-12;
 /// How many random configurations a restart of phase 1 draws to start from the nearest (by
-/// [`TaskSpace::distance_sq`]). Under TRAC-IK's protocol (2 000 queries, callgrind) 8 took
-/// 4–8 % off the instructions of a query against a single draw (16 and 32: less), most on the
-/// Panda, whose phase-1 runs stall against the limits about 1.5 times a query; the solve and
-/// extremal rates stayed within ±0.4 points.
-const RESTART_CANDIDATES: usize = 8;
+/// [`TaskSpace::distance_sq`]); each costs f. Under TRAC-IK's protocol (1 000 queries,
+/// callgrind), once slow runs holding a joint restart early ([`SLOW_WINDOW`]) and restarts are
+/// about twice as frequent on the Panda, 4 took 5–6 % off the Panda's instructions a query
+/// against 8 (and 0.5 % off the iiwa 14's); 3 did as well, 1, 2 and 12 worse. (Before that
+/// change 8 had been best, 4–8 % below a single draw.) The solve and extremal rates stayed
+/// within ±0.2 points.
+const RESTART_CANDIDATES: usize = 4;
 /// The most a phase-1 step moves any joint (radians; metres for a prismatic joint), on top of
 /// the damping: from a far start the first, lightly damped steps are long, and clamping them
 /// pins joints at their bounds where the run then stalls. Under TRAC-IK's protocol (2 000
@@ -66,6 +77,29 @@ const HELD_DAMPING: f64 = 1e-2;
 /// (1e-2, 3e-2 and 5e-2 did about as well, 1e-4 worse; dividing by 2 or multiplying by 10
 /// instead changed iterations by less than 2 %.)
 const INITIAL_DAMPING: f64 = 2e-2;
+/// A phase-1 run restarts when the step it just accepted holds a joint at a bound and its last
+/// `SLOW_WINDOW` accepted steps together did not take ‖e‖² down by the factor
+/// [`SLOW_DECREASE`]. On the Panda most runs that hold a joint crawl along the bounds towards a
+/// constrained stationary point, where [`HELD_STALL_GAIN`] ended them after 12 iterations on
+/// average (a quarter of a query's iterations went into such runs), while a run that reaches
+/// the target with a joint held converges fast once the held joints are the right ones.
+/// Rejected steps, which only raise λ, do not count (counting them restarted runs that were
+/// about to converge). Under TRAC-IK's protocol (1 000 queries, callgrind) this took 3–4 % off
+/// the Panda's instructions a query (about 8 % of its iterations, for 0.2 more restarts), with
+/// the same solve and extremal rates. (Windows of 2 to 4 and factors of 0.1 to 0.5 did about
+/// as well; a window of 2 restarted a converging planar run in the tests.)
+const SLOW_WINDOW: usize = 3;
+/// See [`SLOW_WINDOW`].
+const SLOW_DECREASE: f64 = 0.5;
+/// How many failed phase-1 answers [`solve`] remembers; see [`SAME_STRETCH`].
+const FAILED_MEMORY: usize = 8;
+/// A later phase-1 answer within this distance (radians, every joint) of one whose phase 2 and
+/// walk failed goes straight to the next attempt, without phase 2: it lies on the same stretch
+/// of the fibre within the limits, where they would fail again. Under TRAC-IK's protocol
+/// (4 000 queries) such answers were about a fifth of the Panda's later attempts, and 2–5 % of
+/// them reached G = 0 (against about 60 % of the others); skipping them took 1–4 % off the
+/// instructions of a query (1 000 queries, callgrind), the extremal share within 0.1 points.
+const SAME_STRETCH: f64 = 0.6;
 /// A full turn.
 const TURN: f64 = 2.0 * std::f64::consts::PI;
 /// The most steps [`Query::other_root`] walks along the fibre (at 0.25 rad a step, about two
@@ -90,7 +124,9 @@ where
     let mut counts = Counts::default();
     let mut best = Best::none();
     let mut first = None;
-    for _ in 0..options.extremal_attempts.max(1) {
+    // The phase-1 answers whose phase 2 and walk failed (the last FAILED_MEMORY of them).
+    let mut failed = [[f64::NAN; N]; FAILED_MEMORY];
+    for attempt in 0..options.extremal_attempts.max(1) {
         loop {
             match query.reach(&mut q, &mut counts, &mut best) {
                 Reach::Converged => break,
@@ -112,6 +148,15 @@ where
         if !options.extremal {
             break;
         }
+        // A phase-1 answer near one whose phase 2 failed lies on the same stretch of the fibre
+        // within the limits, where phase 2 and the walk would fail again.
+        let near = |p: &[f64; N]| p.iter().zip(&q).all(|(a, b)| (a - b).abs() < SAME_STRETCH);
+        if failed.iter().any(near) {
+            counts.restarts += 1;
+            q = query.restart(&mut rng);
+            continue;
+        }
+        failed[attempt as usize % FAILED_MEMORY] = q;
         let from = q;
         if query.extremise(&mut q, &mut counts) {
             return Ok(query.solution(q, counts, true));
@@ -366,6 +411,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
         let mut reference = cost;
         let mut since = 0;
         let mut run = 0;
+        // ‖e‖² after each of the last SLOW_WINDOW accepted steps (slot accepts % SLOW_WINDOW).
+        let mut recent = [f64::INFINITY; SLOW_WINDOW];
+        let mut accepts = 0;
         // Within tolerance, every component of the error in the target's frame is at most
         // `tolerance`, and the frame change keeps the length of each 3-vector, so ‖e‖² is at
         // most M·tolerance²: above that (1 % for rounding) the target-frame norms, a rotation
@@ -432,7 +480,18 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 lambda *= 4.0;
                 since += 1;
             }
-            if since >= self.options.stall_iterations
+            // A run that holds a joint and has not halved ‖e‖² in its last SLOW_WINDOW
+            // accepted steps (rejected ones only raise λ).
+            let mut slow = false;
+            if accepted {
+                let held = step.as_ref().is_some_and(|bounded| bounded.free.is_some());
+                let slot = &mut recent[accepts % SLOW_WINDOW];
+                slow = held && cost > SLOW_DECREASE * *slot;
+                *slot = cost;
+                accepts += 1;
+            }
+            if slow
+                || since >= self.options.stall_iterations
                 || run >= self.options.restart_iterations
                 // Unless the trial, taken anyway, made progress after all.
                 || (held_stationary && since > 0)
@@ -600,12 +659,12 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 // The step without corrections was vetoed: a scaled step leaves the fibre by
                 // O(step²), and Gauss–Newton on the task error brings it back before the merit
                 // is compared (halving the step each time the merit still does not fall).
-                next = self.back_to_fibre(self.fold(add(q, &delta, scale)), counts).and_then(
-                    |(t, e, j)| {
+                next = self
+                    .back_to_fibre(self.fold(add(q, &delta, scale)), ON_FIBRE, counts)
+                    .and_then(|(t, e, j)| {
                         let tf = self.residual_with(&t, Some(e))?;
                         (merit_of(&tf) < merit).then_some((t, tf, j))
-                    },
-                );
+                    });
                 scale *= 0.5;
             }
             let Some((trial, tf, j)) = next else {
@@ -648,15 +707,18 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// [`IkOptions::max_newton_step`] in the largest joint, against the Newton direction, each
     /// step back onto the fibre, until G changes sign; then phase 2 from there. The tangent is
     /// the null vector t of J normalised by tₚᵀt = 1 against the previous tangent tₚ (one solve
-    /// of [J; tₚᵀ] t = [0; 1]), so the walk keeps its direction. False (with `q` unspecified)
-    /// when r ≠ 1, the walk leaves the limits, a solve fails, or [`WALK_STEPS`] steps or the
+    /// of [J; tₚᵀ] t = [0; 1]), so the walk keeps its direction; the steps are corrected to
+    /// [`WALK_ON_FIBRE`] only. False (with `q` unspecified) when r ≠ 1, the walk (or a step
+    /// before its correction) leaves the limits, a solve fails, or [`WALK_STEPS`] steps or the
     /// time run out. On the iiwa 14 with `manipulability2` it found a root for 30 % of the
     /// queries whose first Newton run left the limits, and saved that many restarts.
     fn other_root(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
         if N != M + 1 {
             return false;
         }
-        let Some((mut at, e, mut j)) = self.back_to_fibre(*q, counts) else { return false };
+        let Some((mut at, e, mut j)) = self.back_to_fibre(*q, WALK_ON_FIBRE, counts) else {
+            return false;
+        };
         let Some(f) = self.residual_with(&at, Some(e)) else { return false };
         let Some((newton, _)) = solve_square(&self.kernels.extended_jacobian(&at), &f) else {
             return false;
@@ -679,7 +741,12 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             let largest = max_abs(&t);
             tangent = t.map(|v| v / largest);
             let stepped = self.fold(add(&at, &tangent, self.options.max_newton_step));
-            let Some((next, e, jn)) = self.back_to_fibre(stepped, counts) else { return false };
+            if !self.within_limits(&stepped) {
+                return false;
+            }
+            let Some((next, e, jn)) = self.back_to_fibre(stepped, WALK_ON_FIBRE, counts) else {
+                return false;
+            };
             if !self.within_limits(&next) {
                 return false;
             }
@@ -706,14 +773,19 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     }
 
     /// `q` moved back onto the fibre of the target: minimum-norm Gauss–Newton steps on the task
-    /// error (at most [`CORRECTIONS`]) until it is below 1e-12 in every component, with the task
+    /// error (at most [`CORRECTIONS`]) until it is below `tolerance` in every component, with the task
     /// error and J where it stopped (so that the caller does not evaluate them there again);
     /// `None` when that fails (a singular J, a non-finite value).
-    fn back_to_fibre(&self, mut q: [f64; N], counts: &mut Counts) -> Option<Fibre<N, M>> {
+    fn back_to_fibre(
+        &self,
+        mut q: [f64; N],
+        tolerance: f64,
+        counts: &mut Counts,
+    ) -> Option<Fibre<N, M>> {
         for pass in 0..=CORRECTIONS {
             let (f, j) = self.kernels.forward_jacobian(&q);
             let e = K::Task::error(&f, self.target);
-            if pass == CORRECTIONS || e.iter().all(|v| v.abs() <= 1e-12) {
+            if pass == CORRECTIONS || e.iter().all(|v| v.abs() <= tolerance) {
                 return q.iter().all(|v| v.is_finite()).then_some((q, e, j));
             }
             counts.iterations += 1;

@@ -12,7 +12,8 @@
 //!    further out is held and the step recomputed without it, so that the other joints make
 //!    up for it instead of the clamped step stalling; no step moves a joint more than 1 rad.
 //!    When the error stops decreasing, or a joint is held and the others' linear model cannot
-//!    reduce the error (a constrained stationary point), the phase restarts from the nearest
+//!    reduce the error (a constrained stationary point), or a joint is held and the error falls
+//!    slowly (a crawl along the bounds), the phase restarts from the nearest
 //!    of a few configurations drawn uniformly from the limits by a PRNG seeded from the
 //!    bits of the target and the seed, so the same query always gives the same answer.
 //! 2. **Move along the fibre onto G = 0**: Newton on F with J_e, each step scaled to at most
@@ -22,11 +23,13 @@
 //!    above [`IkOptions::min_relative_det`]). Near the root, where the steps are full, J_e
 //!    is not evaluated again: its task rows are J at the new point and its constraint rows
 //!    get Broyden's secant update, so a step costs G instead of J_e. If Newton fails and
-//!    r = 1 (the fibre is a curve), the fibre is followed from the phase-1 answer the other way, against the Newton
-//!    direction, until G changes sign, and Newton runs from there. If that fails too, phase 1 restarts from a random
-//!    configuration for another point of the fibre, up to [`IkOptions::extremal_attempts`]
-//!    times; after that (or when the budget runs out) the first phase-1 configuration is
-//!    returned with [`IkSolution::extremal`] `false`.
+//!    r = 1 (the fibre is a curve), the fibre is followed from the phase-1 answer the other
+//!    way, against the Newton direction, until G changes sign, and Newton runs from there. If
+//!    that fails too, phase 1 restarts from a random configuration for another point of the
+//!    fibre, up to [`IkOptions::extremal_attempts`] times (an answer close to one that failed
+//!    is passed over: it lies on the same stretch of the fibre); after that (or when the
+//!    budget runs out) the first phase-1 configuration is returned with
+//!    [`IkSolution::extremal`] `false`.
 //!
 //! Errors are measured the way TRAC-IK measures them: per component, position in metres and
 //! the rotation vector of the orientation difference in radians, both in the target's frame;
@@ -115,9 +118,11 @@ pub struct IkOptions {
     pub min_relative_det: f64,
     /// Whether to run phase 2 at all (`false`: the first configuration within tolerance).
     pub extremal: bool,
-    /// How many phase-1 answers phase 2 starts from before giving up on G = 0: the first from
-    /// the seed, the others from random configurations (Newton from one point of the fibre
-    /// may head for a root outside the limits). The default, 6, is where more attempts stop
+    /// How many phase-1 answers [`solve`] tries before giving up on G = 0: the first from the
+    /// seed, the others from random configurations (Newton from one point of the fibre may
+    /// head for a root outside the limits). Phase 2 starts from each, except from one that
+    /// lies within 0.6 rad (every joint) of an earlier answer whose phase 2 failed: that one
+    /// counts without it. The default, 6, is where more attempts stop
     /// paying: under TRAC-IK's protocol (2 000 queries) 8 raised the extremal share by 0.05–0.5
     /// points for 1–5 % more instructions a query, 5 lowered it by 0.15–0.9 points.
     pub extremal_attempts: u32,
