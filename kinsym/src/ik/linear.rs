@@ -12,9 +12,10 @@ pub(super) fn solve_square<const K: usize>(
     let mut det = 1.0;
     for k in 0..K {
         let mut pivot = k;
-        for i in k + 1..K {
-            if a[i][k].abs() > a[pivot][k].abs() {
-                pivot = i;
+        let mut largest = a[k][k].abs();
+        for (i, row) in a.iter().enumerate().skip(k + 1) {
+            if row[k].abs() > largest {
+                (pivot, largest) = (i, row[k].abs());
             }
         }
         if pivot != k {
@@ -22,30 +23,30 @@ pub(super) fn solve_square<const K: usize>(
             x.swap(k, pivot);
             det = -det;
         }
-        let p = a[k][k];
+        let pivot_row = a[k];
+        let p = pivot_row[k];
         det *= p;
         if p == 0.0 || !p.is_finite() {
             return None;
         }
         let inverse = 1.0 / p;
-        let (upper, lower) = a.split_at_mut(k + 1);
-        let pivot_row = &upper[k];
         let xk = x[k];
-        for (row, xi) in lower.iter_mut().zip(&mut x[k + 1..]) {
-            let l = row[k] * inverse;
-            for (r, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+        // Whole rows, a fixed length the compiler unrolls and vectorises: the entries left of
+        // column k are not read again.
+        for i in k + 1..K {
+            let l = a[i][k] * inverse;
+            for (r, p) in a[i].iter_mut().zip(&pivot_row) {
                 *r -= l * p;
             }
-            *xi -= l * xk;
+            x[i] -= l * xk;
         }
     }
     for k in (0..K).rev() {
-        let (head, tail) = x.split_at_mut(k + 1);
-        let mut s = head[k];
-        for (a, v) in a[k][k + 1..].iter().zip(tail.iter()) {
-            s -= a * v;
+        let mut s = x[k];
+        for j in k + 1..K {
+            s -= a[k][j] * x[j];
         }
-        head[k] = s / a[k][k];
+        x[k] = s / a[k][k];
     }
     (det != 0.0 && det.is_finite() && x.iter().all(|v| v.is_finite())).then_some((x, det))
 }

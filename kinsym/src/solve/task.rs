@@ -155,6 +155,9 @@ impl TaskPoint {
     }
 }
 
+/// sin²θ below which [`rotation_vector`] takes θ/sin θ from its series (θ < 0.05 rad).
+const SMALL_SIN_SQ: f64 = 0.05 * 0.05;
+
 /// The rotation vector θ·a of a rotation matrix (the inverse of the exponential map), robust
 /// at small angles (from the skew part, θ/sin θ → 1) and near θ = π (axis from the symmetric
 /// part).
@@ -162,7 +165,17 @@ pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
     // sin θ · a, from the skew part.
     let s = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
     let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let sn = s.norm();
+    let x = s.norm_squared();
+    if c > 0.0 && x < SMALL_SIN_SQ {
+        // θ < 0.05: θ / sin θ = arcsin(u)/u for u = sin θ, by its series in u², without the
+        // square root, atan2 and division below (IK evaluates its error here at nearly every
+        // step near the target); the first term left out, 231u¹²/13312, is below 4e-18.
+        let ratio = 1.0
+            + x * (1.0 / 6.0
+                + x * (3.0 / 40.0 + x * (5.0 / 112.0 + x * (35.0 / 1152.0 + x * (63.0 / 2816.0)))));
+        return s * ratio;
+    }
+    let sn = x.sqrt();
     let theta = sn.atan2(c);
     if c > -0.5 {
         // θ < 120°: sin θ is far from 0 relative to θ, so θ/sin θ is well conditioned.
@@ -587,6 +600,32 @@ mod tests {
             assert!((back - w).norm() < 1e-9 * angle.max(1.0), "{w} vs {back}");
         }
         assert_eq!(rotation_vector(&Matrix3::identity()), Vector3::zeros());
+    }
+
+    /// The series used below 0.05 rad agrees with θ = atan2(sin θ, cos θ) (the path above it)
+    /// to a few ulps on both sides of the switch, and with the angle the rotation was made of.
+    #[test]
+    fn small_angle_series_meets_the_atan2_path() {
+        let axis = Vector3::new(0.3, -0.8, 0.52).normalize();
+        for angle in [1e-12, 1e-9, 1e-6, 0.01, 0.0499, 0.04999999, 0.0500001, 0.0501, 0.2] {
+            let r = Rotation3::new(axis * angle);
+            let back = rotation_vector(r.matrix());
+            let m = r.matrix();
+            let s =
+                Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)])
+                    * 0.5;
+            let c = (m.trace() - 1.0) * 0.5;
+            let by_atan2 = s * (s.norm().atan2(c) / s.norm());
+            assert!(
+                (back - by_atan2).norm() <= 4.0 * f64::EPSILON * angle,
+                "{angle}: {back} vs {by_atan2}"
+            );
+            assert!(
+                (back.norm() - angle).abs() <= 1e-15 * angle.max(1e-3),
+                "{angle}: {}",
+                back.norm()
+            );
+        }
     }
 
     #[test]
