@@ -158,14 +158,18 @@ where
         }
         failed[attempt as usize % FAILED_MEMORY] = q;
         let from = q;
-        if query.extremise(&mut q, &mut counts) {
-            return Ok(query.solution(q, counts, true));
-        }
-        // Newton headed for a root outside the limits (or met a singular J_e): with r = 1
-        // the fibre is a curve, and the next root the other way along it may lie within them.
-        q = from;
-        if query.other_root(&mut q, &mut counts) {
-            return Ok(query.solution(q, counts, true));
+        // F and J_e at the phase-1 answer, where phase 2 starts and, if it fails, the walk.
+        if let Some(start) = query.residual(&from).map(|f| (f, kernels.extended_jacobian(&from))) {
+            if query.extremise_from(&mut q, start, &mut counts) {
+                return Ok(query.solution(q, counts, true));
+            }
+            // Newton headed for a root outside the limits (or met a singular J_e): with r = 1
+            // the fibre is a curve, and the next root the other way along it may lie within
+            // them.
+            q = from;
+            if query.other_root_from(&mut q, start, &mut counts) {
+                return Ok(query.solution(q, counts, true));
+            }
         }
         // Neither way along the fibre led to a root within the limits: another phase-1
         // answer, from a random configuration, may lie on a branch of the fibre that has one.
@@ -597,9 +601,18 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// a query, with the same solve and extremal rates. A Newton step longer than
     /// [`FOLD_STEP`] ends the run (a fold of G, not a root, lies ahead).
     fn extremise(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
+        let Some(f) = self.residual(q) else { return false };
+        self.extremise_from(q, (f, self.kernels.extended_jacobian(q)), counts)
+    }
+
+    /// [`Self::extremise`] with F and J_e at `q` given.
+    fn extremise_from(
+        &self,
+        q: &mut [f64; N],
+        (mut f, mut je): ([f64; N], [[f64; N]; N]),
+        counts: &mut Counts,
+    ) -> bool {
         let m = M.min(N);
-        let Some(mut f) = self.residual(q) else { return false };
-        let mut je = self.kernels.extended_jacobian(q);
         let mut exact = true;
         for _ in 0..self.options.max_newton_iterations {
             if self.out_of_budget(counts) == Some(Budget::Time) {
@@ -712,17 +725,29 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// before its correction) leaves the limits, a solve fails, or [`WALK_STEPS`] steps or the
     /// time run out. On the iiwa 14 with `manipulability2` it found a root for 30 % of the
     /// queries whose first Newton run left the limits, and saved that many restarts.
+    #[cfg(test)]
     fn other_root(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
+        let Some(f) = self.residual(q) else { return false };
+        self.other_root_from(q, (f, self.kernels.extended_jacobian(q)), counts)
+    }
+
+    /// [`Self::other_root`] with F and J_e at `q` given (phase 2 started from them: the walk
+    /// evaluates nothing before its first step).
+    fn other_root_from(
+        &self,
+        q: &mut [f64; N],
+        (f, je): ([f64; N], [[f64; N]; N]),
+        counts: &mut Counts,
+    ) -> bool {
         if N != M + 1 {
             return false;
         }
-        let Some((mut at, e, mut j)) = self.back_to_fibre(*q, WALK_ON_FIBRE, counts) else {
-            return false;
-        };
-        let Some(f) = self.residual_with(&at, Some(e)) else { return false };
-        let Some((newton, _)) = solve_square(&self.kernels.extended_jacobian(&at), &f) else {
-            return false;
-        };
+        let mut at = *q;
+        let mut j = [[0.0; N]; M];
+        for (row, je_row) in j.iter_mut().zip(&je) {
+            *row = *je_row;
+        }
+        let Some((newton, _)) = solve_square(&je, &f) else { return false };
         let sign = f[N - 1] > 0.0;
         let mut tangent = newton.map(|v| -v);
         for _ in 0..WALK_STEPS {
