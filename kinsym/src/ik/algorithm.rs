@@ -22,8 +22,12 @@ const STATIONARY: f64 = 1e-3;
 const G_DISTANCE: f64 = 1e-10;
 /// Gauss–Newton corrections onto the fibre after a phase-2 step.
 const CORRECTIONS: usize = 4;
-/// How close to the fibre (every component of the task error) a phase-2 step is corrected.
-const ON_FIBRE: f64 = 1e-12;
+/// How close to the fibre (every component of the task error) a scaled phase-2 step is
+/// corrected before its merit is compared: the Newton steps after it remove the rest (phase 2
+/// ends only at a task error of 1e-12). Against 1e-12 this took 1–2 % off the instructions of
+/// a query under TRAC-IK's protocol (1 000 queries, callgrind), with the same solve and
+/// extremal rates.
+const ON_FIBRE: f64 = 1e-6;
 /// How close to the fibre the steps of [`Query::other_root`]'s walk are corrected: the walk
 /// only looks for a sign change of G, and phase 2 from where it finds one corrects the rest.
 /// Against [`ON_FIBRE`] (three to four corrections a step instead of one or two), and with the
