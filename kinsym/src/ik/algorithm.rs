@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use nalgebra::SMatrix;
 
-use super::linear::{broyden, damped_step, damped_step_with, gradient, gram, solve_square};
+use super::linear::{broyden, damped_step, damped_step_with, gram, solve_square, transpose_times};
 use super::rng::SplitMix64;
 use super::task::TaskSpace;
 use super::{Budget, IkError, IkOptions, IkSolution, Kernels};
@@ -445,7 +445,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             counts.iterations += 1;
             run += 1;
-            let (grad, scale) = gradient(j, &e);
+            // λ's scale: the largest diagonal entry of JJᵀ.
+            let scale = (0..M).map(|i| jjt[i][i]).fold(0.0, f64::max);
             if !(scale.is_finite() && scale > 0.0) {
                 best.offer(norms_of(current), false);
                 return Reach::Stalled;
@@ -504,6 +505,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 // Unless the trial, taken anyway, made progress after all.
                 || (held_stationary && since > 0)
             {
+                // Jᵀe at the iterate, only here.
+                let grad = transpose_times(&slots[at].1, &e);
                 let stationary = norm_sq(&grad).sqrt() <= STATIONARY * (scale * cost).sqrt();
                 best.offer(norms_of(&slots[at].0), stationary);
                 return Reach::Stalled;
@@ -1011,7 +1014,7 @@ mod tests {
         let x = HandPlanar3r.forward(&start);
         let e = [target[0] - x[0], target[1] - x[1]];
         let j = HandPlanar3r.jacobian(&start);
-        let (_, scale) = gradient(&j, &e);
+        let scale = gram(&j).iter().enumerate().map(|(i, row)| row[i]).fold(0.0, f64::max);
         let first = damped_step(&j, &e, INITIAL_DAMPING * scale).unwrap();
         assert!(first.iter().any(|v| v.abs() > 2.0), "{first:?}");
         let kernels = Watched::new(HandPlanar3r.limits());

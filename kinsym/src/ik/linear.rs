@@ -102,7 +102,10 @@ pub(super) fn gram<const N: usize, const M: usize>(j: &[[f64; N]; M]) -> [[f64; 
 }
 
 /// Jᵀy.
-fn transpose_times<const N: usize, const M: usize>(j: &[[f64; N]; M], y: &[f64; M]) -> [f64; N] {
+pub(super) fn transpose_times<const N: usize, const M: usize>(
+    j: &[[f64; N]; M],
+    y: &[f64; M],
+) -> [f64; N] {
     let mut out = [0.0; N];
     for (row, &yi) in j.iter().zip(y) {
         for (o, &v) in out.iter_mut().zip(row) {
@@ -136,16 +139,6 @@ pub(super) fn damped_step_with<const N: usize, const M: usize>(
     let y = solve_spd(&a, e)?;
     let delta = transpose_times(j, &y);
     delta.iter().all(|v| v.is_finite()).then_some(delta)
-}
-
-/// Jᵀe (the gradient of ½‖e‖² up to sign) and the largest diagonal entry of JJᵀ (the scale
-/// of λ).
-pub(super) fn gradient<const N: usize, const M: usize>(
-    j: &[[f64; N]; M],
-    e: &[f64; M],
-) -> ([f64; N], f64) {
-    let scale = j.iter().map(|row| row.iter().map(|v| v * v).sum::<f64>()).fold(0.0, f64::max);
-    (transpose_times(j, e), scale)
 }
 
 /// Broyden's rank-one update of a row of a Jacobian from a step s and the change y of the
