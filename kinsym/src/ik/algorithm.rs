@@ -1,5 +1,6 @@
 //! The two phases of [`solve`] and the pseudoinverse-Newton baseline [`pinv_newton`].
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use nalgebra::SMatrix;
@@ -104,7 +105,7 @@ const FAILED_MEMORY: usize = 8;
 /// them reached G = 0 (against about 60 % of the others); skipping them took 1–4 % off the
 /// instructions of a query (1 000 queries, callgrind), the extremal share within 0.1 points.
 const SAME_STRETCH: f64 = 0.6;
-/// The clock is read at every `CLOCK_EVERY`-th iteration only (a few microseconds apart; the
+/// The clock is read once in `CLOCK_EVERY` iterations only (a few microseconds apart; the
 /// budget is overrun by at most that): reading it at every iteration took about 3 % of a Panda
 /// query's time (side-by-side runs, 4 000 queries).
 const CLOCK_EVERY: u32 = 4;
@@ -302,6 +303,10 @@ struct Query<'a, K: Kernels<N, M>, const N: usize, const M: usize> {
     options: &'a IkOptions,
     limits: [(f64, f64); N],
     start: Instant,
+    /// The iteration count at which the clock is read next (see [`CLOCK_EVERY`]).
+    next_clock: Cell<u32>,
+    /// Whether the time budget was found spent (every later check says so without the clock).
+    expired: Cell<bool>,
 }
 
 impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
@@ -324,7 +329,16 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 return Err(IkError::SeedOutsideLimits { joint: i + 1, value, lower, upper });
             }
         }
-        Ok(Query { kernels, target, seed, options, limits, start: Instant::now() })
+        Ok(Query {
+            kernels,
+            target,
+            seed,
+            options,
+            limits,
+            start: Instant::now(),
+            next_clock: Cell::new(0),
+            expired: Cell::new(false),
+        })
     }
 
     /// The restarts' generator, from the bits of the target and the seed.
@@ -393,10 +407,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     fn out_of_budget(&self, counts: &Counts) -> Option<Budget> {
         if counts.iterations >= self.options.max_iterations {
             Some(Budget::Iterations)
-        } else if counts.iterations % CLOCK_EVERY == 0
-            && self.start.elapsed().as_secs_f64() > self.options.time_limit
-        {
+        } else if self.expired.get() {
             Some(Budget::Time)
+        } else if counts.iterations >= self.next_clock.get() {
+            self.next_clock.set(counts.iterations.saturating_add(CLOCK_EVERY));
+            let expired = self.start.elapsed().as_secs_f64() > self.options.time_limit;
+            self.expired.set(expired);
+            expired.then_some(Budget::Time)
         } else {
             None
         }

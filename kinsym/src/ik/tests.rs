@@ -399,3 +399,60 @@ mod interpreted {
         assert!(extremal >= 25, "extremal {extremal} of {solved}");
     }
 }
+
+/// [`HandPlanar3r`] whose J_e takes `delay` to evaluate, counting its evaluations: a phase 2
+/// that outlasts the time budget.
+struct SlowExtended {
+    delay: std::time::Duration,
+    extended: std::cell::Cell<u32>,
+}
+
+impl Kernels<3, 2> for SlowExtended {
+    type Task = PlanarPosition;
+    fn forward(&self, q: &[f64; 3]) -> [f64; 2] {
+        HandPlanar3r.forward(q)
+    }
+    fn jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 2] {
+        HandPlanar3r.jacobian(q)
+    }
+    fn constraint(&self, q: &[f64; 3], out: &mut [f64]) {
+        HandPlanar3r.constraint(q, out)
+    }
+    fn extended_jacobian(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        self.extended.set(self.extended.get() + 1);
+        std::thread::sleep(self.delay);
+        HandPlanar3r.extended_jacobian(q)
+    }
+    fn objective(&self, q: &[f64; 3]) -> f64 {
+        HandPlanar3r.objective(q)
+    }
+    fn limits(&self) -> [(f64, f64); 3] {
+        HandPlanar3r.limits()
+    }
+}
+
+/// The time budget, read once in a few iterations, still ends a query: spent before phase 1
+/// reaches the target it is the `Exhausted` error of the time budget; spent in phase 2 (each
+/// J_e takes twice the budget) the first phase-1 answer comes back, not extremal, after at
+/// most a clock stride of J_e evaluations.
+#[test]
+fn a_spent_time_budget_ends_the_query() {
+    let target = HandPlanar3r.forward(&[0.3, -1.1, 0.7]);
+    let seed = [2.0, 1.0, -1.0];
+    let at_once = IkOptions { time_limit: 1e-12, ..IkOptions::default() };
+    match solve(&HandPlanar3r, &target, &seed, &at_once) {
+        Err(IkError::Exhausted { budget: Budget::Time, position_error, .. }) => {
+            assert!(position_error.is_finite() && position_error > 1e-5, "{position_error}")
+        }
+        other => panic!("{other:?}"),
+    }
+    let slow = SlowExtended {
+        delay: std::time::Duration::from_millis(100),
+        extended: std::cell::Cell::new(0),
+    };
+    let options = IkOptions { time_limit: 0.05, ..IkOptions::default() };
+    let s = solve(&slow, &target, &seed, &options).unwrap();
+    assert!(!s.extremal && s.position_error <= 1e-5 && s.within_limits, "{s:?}");
+    // J_e at the phase-1 answer, in at most CLOCK_EVERY phase-2 iterations, and for det J_e.
+    assert!(slow.extended.get() <= 6, "{} evaluations of J_e", slow.extended.get());
+}
