@@ -168,7 +168,7 @@ where
         failed[attempt as usize % FAILED_MEMORY] = q;
         let from = q;
         // F and J_e at the phase-1 answer, where phase 2 starts and, if it fails, the walk.
-        if let Some(start) = query.residual(&from).map(|f| (f, kernels.extended_jacobian(&from))) {
+        if let Some(start) = query.start(&from) {
             if query.extremise_from(&mut q, start, &mut counts) {
                 return Ok(query.solution(q, counts, true));
             }
@@ -468,8 +468,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             }
             counts.iterations += 1;
             run += 1;
-            // λ's scale: the largest diagonal entry of JJᵀ.
-            let scale = (0..M).map(|i| jjt[i][i]).fold(0.0, f64::max);
+            let scale = largest_diagonal(&jjt);
             if !(scale.is_finite() && scale > 0.0) {
                 best.offer(norms_of(current), false);
                 return Reach::Stalled;
@@ -500,6 +499,9 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                     accepted = true;
                 }
             }
+            // A run that holds a joint and has not halved ‖e‖² in its last SLOW_WINDOW
+            // accepted steps (rejected ones only raise λ).
+            let mut slow = false;
             if accepted {
                 lambda = (lambda / 3.0).max(1e-12 * scale);
                 if cost < 0.98 * reference {
@@ -508,19 +510,14 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
                 } else {
                     since += 1;
                 }
-            } else {
-                lambda *= 4.0;
-                since += 1;
-            }
-            // A run that holds a joint and has not halved ‖e‖² in its last SLOW_WINDOW
-            // accepted steps (rejected ones only raise λ).
-            let mut slow = false;
-            if accepted {
                 let held = step.as_ref().is_some_and(|bounded| bounded.free.is_some());
                 let slot = &mut recent[accepts % SLOW_WINDOW];
                 slow = held && cost > SLOW_DECREASE * *slot;
                 *slot = cost;
                 accepts += 1;
+            } else {
+                lambda *= 4.0;
+                since += 1;
             }
             if slow
                 || since >= self.options.stall_iterations
@@ -631,8 +628,13 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// a query, with the same solve and extremal rates. A Newton step longer than
     /// [`FOLD_STEP`] ends the run (a fold of G, not a root, lies ahead).
     fn extremise(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
-        let Some(f) = self.residual(q) else { return false };
-        self.extremise_from(q, (f, self.kernels.extended_jacobian(q)), counts)
+        self.start(q).is_some_and(|start| self.extremise_from(q, start, counts))
+    }
+
+    /// F and J_e at q, where [`Self::extremise_from`] and [`Self::other_root_from`] start;
+    /// `None` when F is not finite.
+    fn start(&self, q: &[f64; N]) -> Option<([f64; N], [[f64; N]; N])> {
+        Some((self.residual(q)?, self.kernels.extended_jacobian(q)))
     }
 
     /// [`Self::extremise`] with F and J_e at `q` given.
@@ -757,8 +759,7 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
     /// queries whose first Newton run left the limits, and saved that many restarts.
     #[cfg(test)]
     fn other_root(&self, q: &mut [f64; N], counts: &mut Counts) -> bool {
-        let Some(f) = self.residual(q) else { return false };
-        self.other_root_from(q, (f, self.kernels.extended_jacobian(q)), counts)
+        self.start(q).is_some_and(|start| self.other_root_from(q, start, counts))
     }
 
     /// [`Self::other_root`] with F and J_e at `q` given (phase 2 started from them: the walk
@@ -773,10 +774,8 @@ impl<'a, K: Kernels<N, M>, const N: usize, const M: usize> Query<'a, K, N, M> {
             return false;
         }
         let mut at = *q;
-        let mut j = [[0.0; N]; M];
-        for (row, je_row) in j.iter_mut().zip(&je) {
-            *row = *je_row;
-        }
+        // J: the task rows of J_e.
+        let mut j: [[f64; N]; M] = std::array::from_fn(|i| je[i]);
         let Some((newton, _)) = solve_square(&je, &f) else { return false };
         let sign = f[N - 1] > 0.0;
         let mut tangent = newton.map(|v| -v);
@@ -943,6 +942,11 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
+/// The largest diagonal entry of JJᵀ: the scale of phase 1's damping λ.
+fn largest_diagonal<const M: usize>(jjt: &[[f64; M]; M]) -> f64 {
+    (0..M).map(|i| jjt[i][i]).fold(0.0, f64::max)
+}
+
 /// ‖e − Jδ‖²: what the linear model of the step δ leaves of the error e.
 fn model_left<const N: usize, const M: usize>(
     j: &[[f64; N]; M],
@@ -1037,7 +1041,7 @@ mod tests {
         let x = HandPlanar3r.forward(&start);
         let e = [target[0] - x[0], target[1] - x[1]];
         let j = HandPlanar3r.jacobian(&start);
-        let scale = gram(&j).iter().enumerate().map(|(i, row)| row[i]).fold(0.0, f64::max);
+        let scale = largest_diagonal(&gram(&j));
         let first = damped_step(&j, &e, INITIAL_DAMPING * scale).unwrap();
         assert!(first.iter().any(|v| v.abs() > 2.0), "{first:?}");
         let kernels = Watched::new(HandPlanar3r.limits());

@@ -122,9 +122,10 @@ pub struct IkOptions {
     /// seed, the others from random configurations (Newton from one point of the fibre may
     /// head for a root outside the limits). Phase 2 starts from each, except from one that
     /// lies within 0.6 rad (every joint) of an earlier answer whose phase 2 failed: that one
-    /// counts without it. The default, 6, is where more attempts stop
-    /// paying: under TRAC-IK's protocol (2 000 queries) 8 raised the extremal share by 0.05–0.5
-    /// points for 1–5 % more instructions a query, 5 lowered it by 0.15–0.9 points.
+    /// counts without it. The default, 6, is where more attempts stop paying: under TRAC-IK's
+    /// protocol (2 000 queries, with an earlier, costlier walk and restart) 8 raised the
+    /// extremal share by 0.05–0.5 points for 1–5 % more instructions a query, 5 lowered it by
+    /// 0.15–0.9 points.
     pub extremal_attempts: u32,
 }
 
