@@ -163,7 +163,7 @@ const SMALL_SIN_SQ: f64 = 0.05 * 0.05;
 /// part).
 pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
     // sin θ · a, from the skew part.
-    let s = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+    let s = skew_vee(r);
     let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let x = s.norm_squared();
     if c > 0.0 && x < SMALL_SIN_SQ {
@@ -610,11 +610,8 @@ mod tests {
         for angle in [1e-12, 1e-9, 1e-6, 0.01, 0.0499, 0.04999999, 0.0500001, 0.0501, 0.2] {
             let r = Rotation3::new(axis * angle);
             let back = rotation_vector(r.matrix());
-            let m = r.matrix();
-            let s =
-                Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)])
-                    * 0.5;
-            let c = (m.trace() - 1.0) * 0.5;
+            let s = skew_vee(r.matrix());
+            let c = (r.matrix().trace() - 1.0) * 0.5;
             let by_atan2 = s * (s.norm().atan2(c) / s.norm());
             assert!(
                 (back - by_atan2).norm() <= 4.0 * f64::EPSILON * angle,
